@@ -1,0 +1,3 @@
+from monkey_render.cli import main
+
+main()

@@ -1,0 +1,41 @@
+"""The project's exceptions. Library code raises these; only the CLI turns them into exit codes."""
+
+
+class MonkeyRenderError(Exception):
+    """Base class. ``str(err)`` is a one-line message that names the bad value."""
+
+
+class BadInputError(MonkeyRenderError):
+    """Something the user gave (option, file, scene) is wrong. The CLI exits with status 2."""
+
+
+class ConfigError(BadInputError):
+    """An option value or combination is invalid."""
+
+
+class SceneError(BadInputError):
+    """A scene file is missing, unreadable or does not match the schema."""
+
+
+class MeshError(BadInputError):
+    """A mesh file is missing, unreadable, corrupt or empty."""
+
+
+class ImageError(BadInputError):
+    """An image file (texture, skybox face, frame to compare) is missing or unreadable."""
+
+
+class OutputError(BadInputError):
+    """The output folder cannot be used."""
+
+
+class LimitError(BadInputError):
+    """A request exceeds what the GL context allows (size, geometry output)."""
+
+
+class ContextError(MonkeyRenderError):
+    """No usable OpenGL context could be created."""
+
+
+class ShaderError(MonkeyRenderError):
+    """A shader failed to load, compile or link; the message names the file."""

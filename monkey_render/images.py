@@ -1,0 +1,65 @@
+"""Image file I/O through OpenImageIO (EXR, PNG, JPEG and the rest), and atomic writes.
+
+Arrays are (height, width, channels) with row 0 at the top of the image.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from monkey_render.errors import ImageError
+
+
+def read_image(path: Path) -> np.ndarray:
+    """Pixels of ``path`` as (h, w, c) float32: 8/16-bit files scaled to [0, 1], float files
+    as stored (linear, unclamped)."""
+    return read_image_with_channels(path)[0]
+
+
+def read_image_with_channels(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
+    """(pixels, channel names) of ``path``; pixels as in :func:`read_image`."""
+    import OpenImageIO as oiio
+
+    if not path.exists():
+        raise ImageError(f"{path}: image file not found")
+    if path.is_dir():
+        raise ImageError(f"{path}: is a folder, not an image file")
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        reason = " ".join(oiio.geterror().split()) or "unknown format"
+        raise ImageError(f"{path}: cannot read image: {reason}")
+    try:
+        spec = inp.spec()
+        pixels = inp.read_image(0, 0, 0, spec.nchannels, "float")
+        if pixels is None:
+            reason = " ".join(inp.geterror().split()) or "read failed"
+            raise ImageError(f"{path}: cannot read image: {reason}")
+        names = tuple(spec.channelnames)
+    finally:
+        inp.close()
+    pixels = np.asarray(pixels, dtype="f4")
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    if pixels.size == 0:
+        raise ImageError(f"{path}: the image is empty")
+    return pixels, names
+
+
+def temporary_name(final: Path) -> Path:
+    """Where ``final`` is written before it is renamed into place (same folder, hidden)."""
+    return final.with_name(f".{final.name}.{os.getpid()}.part")
+
+
+def commit(tmp: Path, final: Path) -> None:
+    """Rename the finished ``tmp`` onto ``final`` atomically."""
+    os.replace(tmp, final)
+
+
+def discard(tmp: Path) -> None:
+    """Remove a half-written temporary file, if any."""
+    try:
+        tmp.unlink()
+    except FileNotFoundError:
+        pass

@@ -1,0 +1,49 @@
+"""Model, view and projection matrices, with the coursework framework's conventions.
+
+All matrices are PyGLM ``glm.mat4`` (float32, column-major, ``m[i]`` is column i, exactly as
+in glm), so ``m.to_bytes()`` is what a GLSL ``mat4`` uniform expects. World space is
+right-handed and Y-up; the projection maps view space to OpenGL clip space (NDC z in [-1, 1]).
+"""
+from __future__ import annotations
+
+import math
+
+import glm
+
+from monkey_render.scene import Camera, Transform
+
+
+def position_at(t: Transform, c: float) -> glm.vec3:
+    """position(c) = position + amplitude * sin(frequency * c + phase), per axis (world units)."""
+    return glm.vec3(*(p + a * math.sin(f * c + ph)
+                      for p, a, f, ph in zip(t.position, t.amplitude, t.frequency, t.phase)))
+
+
+def rotation_at(t: Transform, c: float) -> glm.vec3:
+    """rotation(c) = rotation + rotation_rate * c, radians about X, Y and Z."""
+    return glm.vec3(*(r + rate * c for r, rate in zip(t.rotation, t.rotation_rate)))
+
+
+def model_matrix(t: Transform, c: float) -> glm.mat4:
+    """``T * Rx * Ry * Rz * S``: the framework's ``Transform::GetModel`` at counter c."""
+    rot = rotation_at(t, c)
+    translate = glm.translate(position_at(t, c))
+    rx = glm.rotate(rot.x, glm.vec3(1, 0, 0))
+    ry = glm.rotate(rot.y, glm.vec3(0, 1, 0))
+    rz = glm.rotate(rot.z, glm.vec3(0, 0, 1))
+    return translate * (rx * ry * rz) * glm.scale(glm.vec3(*t.scale))
+
+
+def view_matrix(cam: Camera) -> glm.mat4:
+    """``lookAt(position, position + direction, up)``: the framework's ``Camera::GetView``."""
+    eye = glm.vec3(*cam.position)
+    return glm.lookAt(eye, eye + glm.vec3(*cam.direction()), glm.vec3(*cam.up))
+
+
+def projection_matrix(cam: Camera, width: int, height: int) -> glm.mat4:
+    """``perspective(fov_y, width / height, near, far)`` with fov_y in radians.
+
+    The framework passes 70.0f to glm::perspective, which reads it as radians; as an angle
+    that is 70 - 22 pi radians, 50.71 degrees, the default ``fov_y_deg``.
+    """
+    return glm.perspective(math.radians(cam.fov_y_deg), width / height, cam.near, cam.far)
