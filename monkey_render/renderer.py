@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import glm
+from pyglm import glm
 import moderngl
 import numpy as np
 
@@ -104,6 +104,10 @@ class Renderer:
         for effect in self._effects:
             effect.release()
         self._effects.clear()
+        if self._fbo is not None:
+            # moderngl re-binds the last framebuffer used after making a new one; binding a
+            # deleted name is GL_INVALID_OPERATION, so leave the default one bound.
+            self.gl.ctx.detect_framebuffer(0).use()
         for obj in (self._fbo, self._color, self._depth):
             if obj is not None:
                 obj.release()

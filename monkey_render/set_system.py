@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import glm
+from pyglm import glm
 import numpy as np
 
 

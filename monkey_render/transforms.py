@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-import glm
+from pyglm import glm
 
 from monkey_render.scene import Camera, Transform
 

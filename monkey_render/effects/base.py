@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import glm
+from pyglm import glm
 import moderngl
 
 from monkey_render.gl_context import GLContext

@@ -1,0 +1,44 @@
+"""Shared fixtures. The ``gl`` fixture is the only place the tests create a GL context."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from monkey_render.gl_context import create_context
+from monkey_render.scene_loader import load_scene
+
+REPO = Path(__file__).resolve().parent.parent
+GOLDEN = REPO / "golden"
+
+
+@pytest.fixture(scope="session")
+def gl():
+    context = create_context("egl")
+    yield context
+    context.release()
+
+
+@pytest.fixture(autouse=True)
+def _no_gl_error_left(request):
+    """A test that used the context must leave no GL error behind."""
+    yield
+    if "gl" in request.fixturenames:
+        context = request.getfixturevalue("gl")
+        assert context.ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture(scope="session")
+def reference_scene():
+    return load_scene("solar_system")
+
+
+def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None) -> subprocess.CompletedProcess:
+    """Run ``python -m monkey_render ARGS`` in a fresh process, as a user would."""
+    full_env = dict(os.environ)
+    full_env.update(env or {})
+    return subprocess.run([sys.executable, "-m", "monkey_render", *args], cwd=cwd, env=full_env,
+                          capture_output=True, text=True, timeout=600)

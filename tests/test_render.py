@@ -1,0 +1,149 @@
+"""Rendering the reference configuration: goldens, purity, formats, planet counts."""
+from __future__ import annotations
+
+import numpy as np
+import msgspec
+import pytest
+from PIL import Image
+
+from monkey_render.errors import LimitError
+from monkey_render.images import read_image_with_channels
+from monkey_render.job import RenderJob, apply_overrides, run
+from monkey_render.renderer import Renderer
+from monkey_render.scene import Scene, SceneObject, SolarSystemParams
+from monkey_render.writers import quantize
+
+from conftest import GOLDEN
+
+GOLDEN_FRAMES = (0, 30, 60, 90)
+# The goldens were made with Mesa llvmpipe, the renderer CI uses, so frames should match to
+# the byte. The tolerance only absorbs what another LLVM or Mesa build may change without a
+# visible difference: rounding (1/255 on any pixel) and a few rasterisation flips along
+# triangle edges (at most 0.1% of pixels, differing by any amount).
+ROUNDING = 1
+EDGE_PIXEL_SHARE = 0.001
+
+
+def small(scene: Scene, w: int = 256, h: int = 192) -> Scene:
+    return apply_overrides(scene, size=(w, h))
+
+
+def with_planets(scene: Scene, planets: int, orbit_radius: float = 3.0) -> Scene:
+    obj = scene.objects[0]
+    obj = msgspec.structs.replace(
+        obj, solar_system=SolarSystemParams(planets=planets, orbit_radius=orbit_radius))
+    return msgspec.structs.replace(scene, objects=(obj,))
+
+
+@pytest.mark.parametrize("k", GOLDEN_FRAMES)
+def test_reference_frames_match_goldens(gl, reference_scene, k):
+    golden = np.asarray(Image.open(GOLDEN / "solar_system" / f"frame_{k:04d}.png").convert("RGB"))
+    with Renderer(gl, reference_scene) as r:
+        actual = quantize(r.render(k).rgba, alpha=False)
+    assert actual.shape == golden.shape == (768, 1024, 3)
+    diff = np.abs(actual.astype(int) - golden.astype(int)).max(axis=2)
+    over = np.count_nonzero(diff > ROUNDING) / diff.size
+    assert over <= EDGE_PIXEL_SHARE, f"frame {k}: {over:.3%} of pixels differ by more than {ROUNDING}"
+
+
+def test_frames_change_over_time_and_planets_orbit(gl, reference_scene):
+    with Renderer(gl, small(reference_scene)) as r:
+        a, b = r.render(0).rgba, r.render(40).rgba
+    assert np.abs(a - b).max() > 0.5
+    # Sun (textured, orange) and planets (reddish lit colours) are both present.
+    lit = (a[..., 0] > 0.15) & (a[..., 3] > 0)
+    assert np.count_nonzero(lit) > 500
+
+
+def test_a_frame_is_a_pure_function_of_its_index(gl, reference_scene, tmp_path):
+    scene = small(reference_scene)
+    whole = run(gl, RenderJob(scene, tmp_path / "whole", frames=13, start=0))
+    part = run(gl, RenderJob(scene, tmp_path / "part", frames=3, start=10))
+    assert [p.name for p in part] == ["frame_0010.png", "frame_0011.png", "frame_0012.png"]
+    for p in part:
+        assert p.read_bytes() == (tmp_path / "whole" / p.name).read_bytes()
+    # Rendering the same index again after others gives the same pixels: no hidden state.
+    with Renderer(gl, scene) as r:
+        first = r.render(5).rgba.copy()
+        r.render(9)
+        assert np.array_equal(first, r.render(5).rgba)
+    assert len(whole) == 13
+
+
+def test_planets_use_alpha_04_and_background_is_transparent(gl, reference_scene):
+    with Renderer(gl, small(reference_scene)) as r:
+        rgba = r.render(0).rgba
+    alphas = {round(float(a), 3) for a in np.unique(rgba[..., 3])}
+    assert {0.0, 0.4, 1.0} <= alphas
+
+
+def test_more_planets_draw_more(gl, reference_scene):
+    counts = []
+    for planets in (0, 3, 5):
+        # A short orbit keeps the fourth and fifth planet (4 and 5 orbits out) in view.
+        with Renderer(gl, small(with_planets(reference_scene, planets, orbit_radius=1.0))) as r:
+            a = r.render(0).rgba[..., 3]
+        counts.append(np.count_nonzero(np.isclose(a, 0.4, atol=0.01)))
+    assert counts[0] == 0 < counts[1] < counts[2]
+
+
+def test_too_many_planets_are_refused_before_the_driver(gl, reference_scene):
+    limit = gl.get_integer(0x8DE1) // 15 // 3 - 1
+    with Renderer(gl, small(with_planets(reference_scene, limit))):
+        pass
+    with pytest.raises(LimitError, match="GL_MAX_GEOMETRY_TOTAL_OUTPUT_COMPONENTS"):
+        Renderer(gl, small(with_planets(reference_scene, limit + 1)))
+
+
+def test_exr_is_half_rgba_plus_float_z_and_unclamped(gl, reference_scene, tmp_path):
+    import OpenImageIO as oiio
+
+    hot = tmp_path / "hot.exr"
+    spec = oiio.ImageSpec(8, 8, 4, oiio.FLOAT)
+    out = oiio.ImageOutput.create(str(hot))
+    out.open(str(hot), spec)
+    out.write_image(np.full((8, 8, 4), 4.0, "f4"))
+    out.close()
+    obj = msgspec.structs.replace(reference_scene.objects[0], texture=str(hot))
+    scene = small(msgspec.structs.replace(reference_scene, objects=(obj,)))
+    exr, = run(gl, RenderJob(scene, tmp_path / "exr", frames=1, format="exr"))
+    png, = run(gl, RenderJob(scene, tmp_path / "png", frames=1, format="png"))
+    pixels, names = read_image_with_channels(exr)
+    assert names == ("R", "G", "B", "A", "Z")
+    inp = oiio.ImageInput.open(str(exr))
+    formats = [str(f) for f in inp.spec().channelformats]
+    inp.close()
+    assert formats == ["half"] * 4 + ["float"]
+    assert pixels[..., 0].max() == pytest.approx(4.0)  # the Sun keeps its HDR texture value
+    z = pixels[..., 4]
+    assert z.max() == pytest.approx(1000.0)  # background: the far plane
+    assert 8.0 < z.min() < 12.0  # the monkey is about 10 units from the camera
+    assert np.asarray(Image.open(png)).max() == 255
+
+
+def test_png_alpha_flag_writes_rgba(gl, reference_scene, tmp_path):
+    scene = small(reference_scene)
+    rgb, = run(gl, RenderJob(scene, tmp_path / "rgb", frames=1))
+    rgba, = run(gl, RenderJob(scene, tmp_path / "rgba", frames=1, alpha=True))
+    assert Image.open(rgb).mode == "RGB"
+    assert Image.open(rgba).mode == "RGBA"
+
+
+def test_frame_names_widen_past_9999(reference_scene, tmp_path):
+    job = RenderJob(reference_scene, tmp_path, frames=2, start=9999)
+    assert job.frame_path(9999).name == "frame_09999.png"
+    assert RenderJob(reference_scene, tmp_path, frames=2).frame_path(1).name == "frame_0001.png"
+
+
+def test_user_mesh_is_drawn_as_given(gl, reference_scene, tmp_path):
+    import trimesh
+
+    box = tmp_path / "box.stl"
+    trimesh.creation.box(extents=(1, 1, 1)).export(box)
+    scene = small(apply_overrides(reference_scene, mesh=str(box)))
+    with Renderer(gl, scene) as r:
+        boxed = r.render(0).rgba
+    with Renderer(gl, small(reference_scene)) as r:
+        monkey = r.render(0).rgba
+    assert not np.array_equal(boxed, monkey)
+    assert np.count_nonzero(boxed[..., 3] > 0) > 100

@@ -1,0 +1,31 @@
+"""Re-render the golden frames of golden/<scene>/ from the current code.
+
+    python tools/update_golden.py solar_system 0 30 60 90
+
+Goldens change only on purpose: say in the commit message what changed in the picture and why.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from monkey_render.gl_context import create_context
+from monkey_render.job import RenderJob, write_frame
+from monkey_render.renderer import Renderer
+from monkey_render.scene_loader import load_scene
+
+GOLDEN = Path(__file__).resolve().parent.parent / "golden"
+
+
+def main(scene_name: str, indices: list[int]) -> None:
+    scene = load_scene(scene_name)
+    outdir = GOLDEN / scene_name
+    outdir.mkdir(parents=True, exist_ok=True)
+    job = RenderJob(scene, outdir, frames=max(indices) + 1)
+    with create_context("egl") as gl, Renderer(gl, scene) as renderer:
+        for k in indices:
+            print(write_frame(job, renderer.render(k)))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], [int(a) for a in sys.argv[2:]])
