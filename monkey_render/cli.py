@@ -16,7 +16,7 @@ from monkey_render.gl_context import BACKEND_ENV, BACKENDS
 from monkey_render.writers import FORMATS
 
 PROG = "monkey-render"
-DEFAULT_SCENE = "solar_system"
+DEFAULT_SCENE = "coursework"
 _SIZE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
 
 

@@ -16,7 +16,9 @@ from monkey_render.errors import ConfigError, LimitError
 from monkey_render.gl_context import GLContext
 from monkey_render.gpu_assets import AssetCache
 from monkey_render.scene import Scene
+from monkey_render.cube_faces import skybox_faces
 from monkey_render.shaders import ShaderLibrary
+from monkey_render.skybox import Skybox
 from monkey_render.transforms import projection_matrix, view_matrix
 
 
@@ -54,7 +56,10 @@ class Renderer:
         self._assets = AssetCache(ctx)
         self._effects: list[Effect] = []
         self._color = self._depth = self._fbo = None
+        self._skybox: Skybox | None = None
         try:
+            if scene.skybox is not None:
+                self._skybox = Skybox(ctx, self._shaders, skybox_faces(scene.skybox))
             for obj in scene.objects:
                 self._effects.append(EFFECTS[obj.effect](gl, self._shaders, self._assets, obj))
             self._color = ctx.texture(self.size, 4, dtype="f4")
@@ -72,7 +77,8 @@ class Renderer:
         """The per-frame values of frame index ``k``."""
         return FrameState(c=self.scene.timeline.counter(k), view=self._view,
                           projection=self._projection,
-                          camera_position=glm.vec3(*self.scene.camera.position))
+                          camera_position=glm.vec3(*self.scene.camera.position),
+                          skybox=self._skybox.texture if self._skybox is not None else None)
 
     def render(self, k: int) -> Frame:
         """Frame index ``k`` of the scene."""
@@ -88,6 +94,8 @@ class Renderer:
         state = self.frame_state(k)
         for effect in self._effects:
             effect.draw(state)
+        if self._skybox is not None:
+            self._skybox.draw(state)  # last: depth test LEQUAL fills only what is still empty
         w, h = self.size
         rgba = np.frombuffer(self._fbo.read(components=4, dtype="f4"), dtype="f4").reshape(h, w, 4)
         depth = np.frombuffer(self._depth.read(), dtype="f4").reshape(h, w)
@@ -104,6 +112,8 @@ class Renderer:
         for effect in self._effects:
             effect.release()
         self._effects.clear()
+        if self._skybox is not None:
+            self._skybox.release()
         if self._fbo is not None:
             # moderngl re-binds the last framebuffer used after making a new one; binding a
             # deleted name is GL_INVALID_OPERATION, so leave the default one bound.

@@ -135,3 +135,9 @@ class Scene(_Schema):
     timeline: Timeline = Timeline()
     skybox: Optional[Skybox] = None
     objects: tuple[SceneObject, ...] = (SceneObject(),)
+
+    def __post_init__(self) -> None:
+        for i, obj in enumerate(self.objects):
+            if obj.effect == "reflect" and self.skybox is None:
+                raise ValueError(f"objects[{i}]: effect 'reflect' mirrors the skybox, "
+                                 "so the scene needs a [skybox] table")

@@ -16,7 +16,7 @@ import msgspec
 from monkey_render import resources
 from monkey_render.errors import SceneError
 from monkey_render.mesh import PACKAGED_MESHES
-from monkey_render.scene import Scene
+from monkey_render.scene import EFFECTS, Scene
 from monkey_render.textures import PACKAGED_TEXTURES
 
 if sys.version_info >= (3, 11):
@@ -30,7 +30,7 @@ _REWRITES = (
     (re.compile(r"^Expected `array` of length (\d+), got (\d+)$"), r"expected \1 values, got \2"),
     (re.compile(r"^Expected `float` [<>]= -?1e\+300$"), "expected a finite number"),
     (re.compile(r"^Object contains unknown field `(.*)`$"), r"unknown key '\1'"),
-    (re.compile(r"^Expected `int` > 0$"), "expected a positive whole number"),
+    (re.compile(r"^Expected `int` >= 1$"), "expected a positive whole number"),
 )
 
 
@@ -38,6 +38,10 @@ def _friendly(message: str) -> tuple[str, str]:
     """msgspec's ``"<msg> - at `$.a.b`"`` as (``a.b``, friendlier msg)."""
     m = _AT.match(message)
     msg, path = (m.group("msg"), m.group("path").lstrip(".")) if m else (message, "")
+    enum = re.match(r"^Invalid enum value (.*)$", msg)
+    if enum and path.endswith("effect"):
+        choices = ", ".join(repr(e) for e in EFFECTS)
+        return path, f"unknown effect {enum.group(1)}: choose one of {choices}"
     for pattern, replacement in _REWRITES:
         if pattern.match(msg):
             msg = pattern.sub(replacement, msg)

@@ -11,6 +11,7 @@ from monkey_render.gl_context import GLContext
 from monkey_render.gpu_assets import AssetCache
 from monkey_render.scene import SceneObject
 from monkey_render.shaders import ShaderLibrary
+from monkey_render.transforms import model_matrix
 
 
 @dataclass(frozen=True)
@@ -39,16 +40,37 @@ def set_uniform(program: moderngl.Program, name: str, value) -> None:
 
 
 class Effect:
-    """Base class: subclasses compile their program in ``__init__`` and draw in :meth:`draw`."""
+    """Base class: a subclass sets ``self.program`` (and usually ``self.texture``) in
+    ``__init__``; :meth:`draw` sets the common uniforms, then :meth:`set_uniforms` adds its own."""
 
     name: ClassVar[str] = ""
+    default_texture: ClassVar[str | None] = None
 
     def __init__(self, gl: GLContext, shaders: ShaderLibrary, assets: AssetCache, obj: SceneObject):
         self.gl = gl
         self.obj = obj
+        self.mesh = assets.mesh(obj.mesh)
+        spec = obj.texture or self.default_texture
+        self.texture = assets.texture(spec) if spec is not None else None
+        self.program: moderngl.Program | None = None
+
+    def set_uniforms(self, frame: FrameState) -> None:
+        """The effect's own uniforms; the base has set model, view, projection and textures."""
 
     def draw(self, frame: FrameState) -> None:
-        raise NotImplementedError
+        prog = self.program
+        set_uniform(prog, "model", model_matrix(self.obj.transform, frame.c))
+        set_uniform(prog, "view", frame.view)
+        set_uniform(prog, "projection", frame.projection)
+        set_uniform(prog, "cameraPos", frame.camera_position)
+        if self.texture is not None:
+            set_uniform(prog, "diffuse", 0)
+            self.texture.use(0)
+        if frame.skybox is not None:
+            set_uniform(prog, "skybox", 1)
+            frame.skybox.use(1)
+        self.set_uniforms(frame)
+        self.mesh.vao(prog).render()
 
     def release(self) -> None:
         """Effects own no GL objects of their own by default (programs and assets are shared)."""

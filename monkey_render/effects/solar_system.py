@@ -6,7 +6,7 @@ from monkey_render.errors import LimitError
 from monkey_render.gl_context import (GL_MAX_GEOMETRY_OUTPUT_VERTICES,
                                       GL_MAX_GEOMETRY_TOTAL_OUTPUT_COMPONENTS)
 from monkey_render.set_system import set_system
-from monkey_render.transforms import model_matrix, position_at
+from monkey_render.transforms import position_at
 
 # Components the geometry shader writes per vertex: gl_Position (4) + texCoord1 (2) +
 # normal1, lightDir and pos (3 each).
@@ -37,6 +37,7 @@ def check_planet_limits(planets: int, max_output_vertices: int, max_total_compon
 
 class SolarSystem(Effect):
     name = "solar_system"
+    default_texture = "sun"
 
     def __init__(self, gl, shaders, assets, obj):
         super().__init__(gl, shaders, assets, obj)
@@ -46,23 +47,13 @@ class SolarSystem(Effect):
         self.program = shaders.program(
             "solar_system.vert.glsl", "solar_system.frag.glsl", "solar_system.geom.glsl",
             defines={"PLANETS": params.planets, "MAX_VERTICES": max_vertices(params.planets)})
-        self.mesh = assets.mesh(obj.mesh)
-        self.texture = assets.texture(obj.texture or "sun")
-        self.vao = self.mesh.vao(self.program)
 
-    def draw(self, frame: FrameState) -> None:
-        t = self.obj.transform
+    def set_uniforms(self, frame: FrameState) -> None:
         params = self.obj.solar_system
         # The Sun is the mesh's position; lapsus is the frame counter (setSystem(pos, counter)).
-        uniforms = set_system(position_at(t, frame.c), frame.c, params.orbit_radius, params.step_deg)
-        prog = self.program
-        set_uniform(prog, "model", model_matrix(t, frame.c))
-        set_uniform(prog, "view", frame.view)
-        set_uniform(prog, "projection", frame.projection)
-        set_uniform(prog, "point", uniforms.point)
-        set_uniform(prog, "translation", uniforms.translation)
-        set_uniform(prog, "direction", uniforms.direction)
-        set_uniform(prog, "direction_invert", uniforms.direction_invert)
-        set_uniform(prog, "diffuse", 0)
-        self.texture.use(0)
-        self.vao.render()
+        sun = position_at(self.obj.transform, frame.c)
+        uniforms = set_system(sun, frame.c, params.orbit_radius, params.step_deg)
+        set_uniform(self.program, "point", uniforms.point)
+        set_uniform(self.program, "translation", uniforms.translation)
+        set_uniform(self.program, "direction", uniforms.direction)
+        set_uniform(self.program, "direction_invert", uniforms.direction_invert)
