@@ -111,6 +111,44 @@ def info(backend):
     click.echo(f"max planets: {most}")
 
 
+@cli.command()
+@click.argument("golden", type=click.Path(path_type=Path))
+@click.argument("actual", type=click.Path(path_type=Path))
+@click.option("--out", "outdir", type=click.Path(path_type=Path),
+              help="Write diff images (for pairs that warn or fail), report.html, report.json and junit.xml here.")
+@click.option("--profile", "profile_name", type=click.Choice(["strict", "cross-driver"]), default="strict",
+              show_default=True, help="Default thresholds: strict for the same driver, cross-driver for GPU vs llvmpipe.")
+@click.option("--fail", type=float, help="Per-pixel difference that counts as failing.")
+@click.option("--fail-percent", type=float, help="Fail when more than this % of pixels exceed --fail.")
+@click.option("--hard-fail", type=float, help="Fail when any pixel differs by more than this.")
+@click.option("--warn", type=float, help="Per-pixel difference that counts as a warning.")
+@click.option("--warn-percent", type=float, help="Warn when more than this % of pixels exceed --warn.")
+@click.option("--flip-max", type=float, help="Fail when the FLIP mean error is above this.")
+def compare(golden, actual, outdir, profile_name, fail, fail_percent, hard_fail, warn, warn_percent, flip_max):
+    """Compare GOLDEN with ACTUAL: two image files, or two folders matched by file name.
+
+    Exit status 0: all pass (warnings are printed); 1: at least one failure; 2: bad input."""
+    from monkey_render.compare import compare_paths, profile
+    from monkey_render.compare.report import write_reports
+    from monkey_render.output_dir import prepare_outdir
+
+    thresholds = profile(profile_name).with_overrides(
+        fail=fail, fail_percent=fail_percent, hard_fail=hard_fail, warn=warn,
+        warn_percent=warn_percent, flip_max=flip_max)
+    if outdir is not None:
+        prepare_outdir(outdir)
+    results = compare_paths(golden, actual, thresholds)
+    for result in results:
+        click.echo(result.summary())
+    failed = sum(r.failed for r in results)
+    warned = sum(r.verdict == "WARN" for r in results)
+    if outdir is not None:
+        write_reports(results, outdir)
+    click.echo(f"{len(results) - failed - warned} passed, {warned} warned, {failed} failed"
+               + (f"; report: {outdir / 'report.html'}" if outdir is not None else ""), err=True)
+    sys.exit(1 if failed else 0)
+
+
 def _fail(message: str, status: int) -> None:
     click.echo(f"{PROG}: error: {' '.join(message.split())}", err=True)
     sys.exit(status)

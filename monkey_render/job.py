@@ -5,17 +5,16 @@ same bytes as the same frames of the whole run, which is what resuming and shard
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterator
 
 import msgspec
 
-from monkey_render.errors import ConfigError, OutputError
+from monkey_render.errors import ConfigError
 from monkey_render.gl_context import GLContext
 from monkey_render.mesh import load_mesh
+from monkey_render.output_dir import prepare_outdir
 from monkey_render.renderer import Frame, Renderer
 from monkey_render.scene import Scene
 from monkey_render.writers import FORMATS, write_exr, write_png
@@ -69,19 +68,6 @@ def validate_meshes(scene: Scene) -> None:
     """Load every mesh once so a bad mesh file is reported before any GL work or output."""
     for obj in scene.objects:
         load_mesh(obj.mesh)
-
-
-def prepare_outdir(outdir: Path) -> None:
-    """Create ``outdir`` if needed and prove it writable; raises :class:`OutputError`."""
-    if outdir.exists() and not outdir.is_dir():
-        raise OutputError(f"{outdir}: exists and is not a folder")
-    try:
-        outdir.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".monkey-render-probe-", dir=outdir)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        raise OutputError(f"{outdir}: cannot write there: {exc.strerror or exc}") from None
 
 
 def write_frame(job: RenderJob, frame: Frame) -> Path:

@@ -13,15 +13,8 @@ from monkey_render.renderer import Renderer
 from monkey_render.scene import Scene, SceneObject, SolarSystemParams
 from monkey_render.writers import quantize
 
-from conftest import GOLDEN
 
 GOLDEN_FRAMES = (0, 30, 60, 90)
-# The goldens were made with Mesa llvmpipe, the renderer CI uses, so frames should match to
-# the byte. The tolerance only absorbs what another LLVM or Mesa build may change without a
-# visible difference: rounding (1/255 on any pixel) and a few rasterisation flips along
-# triangle edges (at most 0.1% of pixels, differing by any amount).
-ROUNDING = 1
-EDGE_PIXEL_SHARE = 0.001
 
 
 def small(scene: Scene, w: int = 256, h: int = 192) -> Scene:
@@ -36,14 +29,13 @@ def with_planets(scene: Scene, planets: int, orbit_radius: float = 3.0) -> Scene
 
 
 @pytest.mark.parametrize("k", GOLDEN_FRAMES)
-def test_reference_frames_match_goldens(gl, reference_scene, k):
-    golden = np.asarray(Image.open(GOLDEN / "solar_system" / f"frame_{k:04d}.png").convert("RGB"))
+def test_reference_frames_match_goldens(gl, reference_scene, golden_frame, k):
+    # The goldens were made with Mesa llvmpipe, the renderer CI uses: the plugin's strict
+    # profile (docs/compare.md) allows only rounding and a few edge pixels to differ.
     with Renderer(gl, reference_scene) as r:
         actual = quantize(r.render(k).rgba, alpha=False)
-    assert actual.shape == golden.shape == (768, 1024, 3)
-    diff = np.abs(actual.astype(int) - golden.astype(int)).max(axis=2)
-    over = np.count_nonzero(diff > ROUNDING) / diff.size
-    assert over <= EDGE_PIXEL_SHARE, f"frame {k}: {over:.3%} of pixels differ by more than {ROUNDING}"
+    assert actual.shape == (768, 1024, 3)
+    golden_frame(actual, f"solar_system/frame_{k:04d}.png")
 
 
 def test_frames_change_over_time_and_planets_orbit(gl, reference_scene):

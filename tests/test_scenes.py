@@ -13,7 +13,7 @@ from monkey_render.renderer import Renderer
 from monkey_render.scene_loader import load_scene, parse_scene
 from monkey_render.writers import quantize
 
-from conftest import GOLDEN, REPO, run_cli
+from conftest import REPO, run_cli
 
 BAD = sorted((Path(__file__).parent / "bad_scenes").glob("*.toml"))
 
@@ -137,14 +137,10 @@ COURSEWORK_GOLDEN_FRAMES = (0, 40, 80, 119)
 
 
 @pytest.mark.parametrize("k", COURSEWORK_GOLDEN_FRAMES)
-def test_coursework_frames_match_goldens(gl, k):
-    from test_render import EDGE_PIXEL_SHARE, ROUNDING
-
-    golden = np.asarray(Image.open(GOLDEN / "coursework" / f"frame_{k:04d}.png").convert("RGB"))
+def test_coursework_frames_match_goldens(gl, golden_frame, k):
     with Renderer(gl, load_scene("coursework")) as r:
         actual = quantize(r.render(k).rgba, alpha=False)
-    diff = np.abs(actual.astype(int) - golden.astype(int)).max(axis=2)
-    assert np.count_nonzero(diff > ROUNDING) / diff.size <= EDGE_PIXEL_SHARE
+    golden_frame(actual, f"coursework/frame_{k:04d}.png")
 
 
 def test_coursework_shows_every_effect_in_every_frame(gl):
@@ -162,3 +158,9 @@ def test_coursework_shows_every_effect_in_every_frame(gl):
             for k in range(0, 120, 17):
                 changed = np.abs(r.render(k).rgba[..., :3] - sky[..., :3]).max(axis=2) > 0.05
                 assert changed.mean() > 0.01, f"{obj.effect} barely visible in frame {k}"
+
+
+def test_the_documented_example_is_the_coursework_scene():
+    text = (REPO / "docs" / "scenes.md").read_text()
+    example = text.split("## A complete example", 1)[1].split("```toml", 1)[1].split("```", 1)[0]
+    assert parse_scene(example.encode()) == load_scene("coursework")
