@@ -4,12 +4,33 @@ Arrays are (height, width, channels) with row 0 at the top of the image.
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
 
 from monkey_render.errors import ImageError
+
+
+@contextlib.contextmanager
+def _c_stderr_silenced():
+    """Hide what C libraries (libpng through OpenImageIO) print on file descriptor 2; their
+    errors come back through OpenImageIO's geterror() and are reported in one line."""
+    sys.stderr.flush()
+    try:
+        saved = os.dup(2)
+    except OSError:
+        yield
+        return
+    try:
+        with open(os.devnull, "wb") as devnull:
+            os.dup2(devnull.fileno(), 2)
+            yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 def read_image(path: Path) -> np.ndarray:
@@ -26,19 +47,20 @@ def read_image_with_channels(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
         raise ImageError(f"{path}: image file not found")
     if path.is_dir():
         raise ImageError(f"{path}: is a folder, not an image file")
-    inp = oiio.ImageInput.open(str(path))
-    if inp is None:
-        reason = " ".join(oiio.geterror().split()) or "unknown format"
-        raise ImageError(f"{path}: cannot read image: {reason}")
-    try:
-        spec = inp.spec()
-        pixels = inp.read_image(0, 0, 0, spec.nchannels, "float")
-        if pixels is None:
-            reason = " ".join(inp.geterror().split()) or "read failed"
+    with _c_stderr_silenced():
+        inp = oiio.ImageInput.open(str(path))
+        if inp is None:
+            reason = " ".join(oiio.geterror().split()) or "unknown format"
             raise ImageError(f"{path}: cannot read image: {reason}")
-        names = tuple(spec.channelnames)
-    finally:
-        inp.close()
+        try:
+            spec = inp.spec()
+            pixels = inp.read_image(0, 0, 0, spec.nchannels, "float")
+            if pixels is None:
+                reason = " ".join(inp.geterror().split()) or "read failed"
+                raise ImageError(f"{path}: cannot read image: {reason}")
+            names = tuple(spec.channelnames)
+        finally:
+            inp.close()
     pixels = np.asarray(pixels, dtype="f4")
     if pixels.ndim == 2:
         pixels = pixels[:, :, None]
