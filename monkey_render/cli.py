@@ -159,6 +159,9 @@ def main(argv: list[str] | None = None) -> None:
     try:
         status = cli.main(args=argv, prog_name=PROG, standalone_mode=False)
     except click.UsageError as exc:
+        if type(exc).__name__ == "NoArgsIsHelpError":  # bare 'monkey-render': show the help
+            click.echo(exc.ctx.get_help())
+            sys.exit(0)
         _fail(exc.format_message() + (f" (see '{PROG} --help')" if exc.ctx is None else
                                       f" (see '{exc.ctx.command_path} --help')"), 2)
     except click.ClickException as exc:

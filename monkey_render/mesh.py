@@ -68,10 +68,23 @@ def spherical_uvs(positions: np.ndarray) -> np.ndarray:
 
 
 def load_mesh(spec: str) -> MeshData:
-    """The packaged mesh ``spec`` (``suzanne``) or the mesh file at path ``spec``."""
+    """The packaged mesh ``spec`` (``suzanne``) or the mesh file at path ``spec``.
+
+    Files are read once per process while unchanged (same path, size and modification time)."""
     if spec in PACKAGED_MESHES:
         return _packaged(spec)
-    return _load_file(Path(spec))
+    path = Path(spec)
+    try:
+        stat = path.stat()
+        key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
+    except OSError:
+        return _load_file(path)  # reports the missing or unreadable file
+    return _load_cached(key, path)
+
+
+@lru_cache(maxsize=32)
+def _load_cached(key: tuple, path: Path) -> MeshData:
+    return _load_file(path)
 
 
 @lru_cache(maxsize=None)

@@ -10,6 +10,7 @@ import pytest
 from PIL import Image
 
 from monkey_render.compare import compare_paths, profile
+from monkey_render.compare.metrics import antialiased_pixels
 from monkey_render.pytest_plugin import write_image_file
 
 from conftest import GOLDEN, run_cli
@@ -66,7 +67,8 @@ def test_one_pixel_shift_of_an_edge_fails(tmp_path):
     assert r.verdict == "FAIL"
     assert "of pixels differ by more than" in r.reasons[0]
     # The shifted edge is what a pixelmatch-style check calls anti-aliasing.
-    assert r.antialiased[r.diff_map > STRICT.fail].mean() > 0.9
+    aa = antialiased_pixels(scene_like() / np.float32(255), shifted / np.float32(255))
+    assert aa[r.diff_map > STRICT.fail].mean() > 0.9
 
 
 def test_changed_planet_colour_fails_with_its_location(tmp_path):
@@ -153,13 +155,15 @@ def test_cli_folders_report_missing_frames_and_write_reports(tmp_path):
     assert len(junit.findall("testcase/failure")) == 3
 
 
-def test_cli_passes_a_fresh_render_against_the_goldens(tmp_path):
-    proc = run_cli("--scene", "solar_system", "--frames", "1", "--start", "30", "-q", "out", cwd=tmp_path)
-    assert proc.returncode == 0
-    proc = run_cli("compare", str(GOLDEN / "solar_system" / "frame_0030.png"),
-                   str(tmp_path / "out" / "frame_0030.png"))
+def test_cli_passes_a_fresh_default_run_against_the_golden_folder(tmp_path):
+    proc = run_cli("--scene", "solar_system", "-q", "out", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    proc = run_cli("compare", str(GOLDEN / "solar_system"), "out", "--out", "report", cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert proc.stdout.startswith("frame_0030.png  PASS")
+    lines = proc.stdout.strip().splitlines()
+    assert len(lines) == 120 and all("  PASS  " in line for line in lines)
+    assert (tmp_path / "report" / "report.html").is_file()
+    assert not list((tmp_path / "report").glob("*.diff.png"))  # only failures get images
 
 
 def test_cli_bad_input_exits_2_with_one_line(tmp_path):

@@ -14,7 +14,7 @@ from monkey_render.scene import Scene, SceneObject, SolarSystemParams
 from monkey_render.writers import quantize
 
 
-GOLDEN_FRAMES = (0, 30, 60, 90)
+GOLDEN_FRAMES = (0, 30, 60, 90, 119)
 
 
 def small(scene: Scene, w: int = 256, h: int = 192) -> Scene:

@@ -1,6 +1,9 @@
 """Re-render the golden frames of golden/<scene>/ from the current code.
 
-    python tools/update_golden.py solar_system 0 30 60 90
+    python tools/update_golden.py solar_system $(seq 0 119)
+    python tools/update_golden.py coursework 0 40 80 119
+
+For goldens used by the tests alone, ``pytest --update-golden`` does the same job.
 
 Goldens change only on purpose: say in the commit message what changed in the picture and why.
 """

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from monkey_render.compare.metrics import PairResult
+from monkey_render.compare.metrics import PairResult, antialiased_pixels
 from monkey_render.images import read_image
 
 # A perceptually ordered ramp (black, purple, red-orange, yellow, white), like magma.
@@ -42,12 +42,13 @@ def heat_map(result: PairResult) -> np.ndarray:
     return out
 
 
-def overlay(result: PairResult, golden: np.ndarray, hdr: bool) -> np.ndarray:
+def overlay(result: PairResult, golden: np.ndarray, actual: np.ndarray, hdr: bool) -> np.ndarray:
     """The golden faded to grey; pixels over the fail threshold red, anti-aliased ones yellow."""
     grey = display(golden, hdr).astype("f4").mean(axis=2, keepdims=True)
     out = np.repeat(255 - 0.1 * (255 - grey), 3, axis=2).astype(np.uint8)
     differs = ~(result.diff_map <= result.thresholds["fail"])  # NaN counts as differing
-    aa = differs & result.antialiased
+    colour = [i for i, c in enumerate(result.channels) if c != "Z"] or [0]
+    aa = differs & antialiased_pixels(golden[..., colour], actual[..., colour])
     out[differs & ~aa] = (230, 0, 0)
     out[aa] = (240, 200, 0)
     return out
@@ -67,7 +68,7 @@ def write_artifacts(result: PairResult, outdir: Path) -> None:
         "golden": display(golden, hdr),
         "actual": display(actual, hdr),
         "diff": heat_map(result),
-        "overlay": overlay(result, golden, hdr),
+        "overlay": overlay(result, golden, actual, hdr),
     }
     if result.flip_map is not None:
         pictures["flip"] = colour_ramp(result.flip_map)

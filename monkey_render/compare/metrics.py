@@ -42,7 +42,6 @@ class PairResult:
     # Per-pixel maps for artifacts; not part of the report.
     diff_map: np.ndarray | None = field(default=None, repr=False)
     flip_map: np.ndarray | None = field(default=None, repr=False)
-    antialiased: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def failed(self) -> bool:
@@ -51,7 +50,7 @@ class PairResult:
     def to_json(self) -> dict:
         """Every number, JSON-safe (inf as the string "inf")."""
         data = asdict(self)
-        for key in ("diff_map", "flip_map", "antialiased"):
+        for key in ("diff_map", "flip_map"):
             data.pop(key)
         return {k: _json_safe(v) for k, v in data.items()}
 
@@ -165,9 +164,11 @@ def compare_images(name: str, golden: np.ndarray, golden_channels: tuple[str, ..
     result.warn_share = float(np.count_nonzero(pixel_diff > thresholds.warn) / pixel_diff.size)
     result.diff_map = np.where(np.isfinite(pixel_diff), pixel_diff, np.nan).astype("f4")
     colour = [i for i, c in enumerate(golden_channels) if c != "Z"] or [0]
-    result.flip_map = flip_error(golden[..., colour], actual[..., colour], hdr)
+    if result.max_error == 0.0 and not (~a_finite & ~same_nonfinite).any():
+        result.flip_map = np.zeros((h, w), "f4")  # FLIP of identical images is 0: skip the work
+    else:
+        result.flip_map = flip_error(golden[..., colour], actual[..., colour], hdr)
     result.flip_mean = None if result.flip_map is None else float(result.flip_map.mean())
-    result.antialiased = antialiased_pixels(golden[..., colour], actual[..., colour])
     _decide(result, thresholds, pixel_diff)
     return result
 
