@@ -65,7 +65,7 @@ def cli():
 @click.option("--size", callback=_parse_size, metavar="WxH", help="Frame size in pixels (default: the scene's).")
 @click.option("--format", "fmt", type=click.Choice(FORMATS, case_sensitive=False), default="png",
               show_default=True, help="png: 8-bit, clamped; exr: half-float RGBA + Z, unclamped.")
-@click.option("--alpha", is_flag=True, help="PNG with an alpha channel (RGBA).")
+@click.option("--alpha", is_flag=True, help="PNG with an alpha channel (RGBA); EXR always has one.")
 @click.option("--mesh", metavar="PATH", help="Draw this mesh (OBJ, glTF/GLB, PLY, STL, OFF) instead of the scene's.")
 @_backend_option
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
