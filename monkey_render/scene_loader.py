@@ -8,7 +8,7 @@ folder here, so the rest of the program sees absolute paths or packaged names on
 from __future__ import annotations
 
 import re
-import sys
+import tomllib
 from pathlib import Path
 
 import msgspec
@@ -18,11 +18,6 @@ from monkey_render.errors import SceneError
 from monkey_render.mesh import PACKAGED_MESHES
 from monkey_render.scene import EFFECTS, Scene
 from monkey_render.textures import PACKAGED_TEXTURES
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 _AT = re.compile(r"^(?P<msg>.*) - at `\$(?P<path>[^`]*)`$")
 _REWRITES = (
