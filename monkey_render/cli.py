@@ -93,7 +93,7 @@ def render(outdir, scene, frames, start, size, fmt, alpha, mesh, backend, quiet)
 @_backend_option
 def info(backend):
     """Print the OpenGL backend, driver and the limits that matter here."""
-    from monkey_render.effects.solar_system import COMPONENTS_PER_VERTEX
+    from monkey_render.effects.solar_system import max_planets
     from monkey_render.gl_context import create_context
 
     with create_context(backend) as gl:
@@ -106,8 +106,8 @@ def info(backend):
     click.echo(f"glsl:     {desc['glsl']}")
     for name, value in limits.items():
         click.echo(f"{name}: {value}")
-    most = min(limits["GL_MAX_GEOMETRY_OUTPUT_VERTICES"] // 3,
-               limits["GL_MAX_GEOMETRY_TOTAL_OUTPUT_COMPONENTS"] // COMPONENTS_PER_VERTEX // 3) - 1
+    most = max_planets(limits["GL_MAX_GEOMETRY_OUTPUT_VERTICES"],
+                       limits["GL_MAX_GEOMETRY_TOTAL_OUTPUT_COMPONENTS"])
     click.echo(f"max planets: {most}")
 
 

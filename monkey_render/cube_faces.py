@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from monkey_render.errors import ImageError
-from monkey_render.scene import Skybox
+from monkey_render.scene import ProceduralSky, Skybox
 
 FACE_NAMES = ("+X (right)", "-X (left)", "+Y (top)", "-Y (bottom)", "+Z (front)", "-Z (back)")
 SKY_VERSION = 1  # bump when the procedural sky's look changes, to invalidate caches
@@ -149,6 +149,5 @@ def skybox_faces(skybox: Skybox) -> np.ndarray:
     """The (6, n, n, 4) float32 faces a scene's ``[skybox]`` table describes."""
     if skybox.faces is not None:
         return load_faces(skybox.faces)
-    procedural = skybox.procedural
-    seed, size = (procedural.seed, procedural.size) if procedural is not None else (1, 512)
-    return cached_procedural_sky(seed, size)
+    procedural = skybox.procedural or ProceduralSky()  # an empty [skybox]: the default sky
+    return cached_procedural_sky(procedural.seed, procedural.size)

@@ -51,11 +51,10 @@ class RenderJob:
 
 def apply_overrides(scene: Scene, size: tuple[int, int] | None = None,
                     mesh: str | None = None) -> Scene:
-    """``scene`` with the output size and/or every object's mesh replaced."""
+    """``scene`` with the output size and/or every object's mesh replaced (the renderer
+    checks the size against the context)."""
     if size is not None:
         w, h = size
-        if w <= 0 or h <= 0:
-            raise ConfigError(f"size {w}x{h}: width and height must be positive")
         scene = msgspec.structs.replace(
             scene, output=msgspec.structs.replace(scene.output, size=(int(w), int(h))))
     if mesh is not None:

@@ -102,10 +102,11 @@ def test_help_and_version():
     assert proc.returncode == 0 and "monkey-render, version" in proc.stdout
 
 
-def test_info_reports_backend_and_limits():
-    proc = run_cli("info", "--backend", "egl")
+@pytest.mark.parametrize("backend", ["egl", "osmesa"])
+def test_info_reports_backend_and_limits(backend):
+    proc = run_cli("info", "--backend", backend)
     assert proc.returncode == 0, proc.stderr
-    for key in ("backend:  egl", "renderer:", "GL_MAX_GEOMETRY_OUTPUT_VERTICES:",
+    for key in (f"backend:  {backend}", "renderer:", "GL_MAX_GEOMETRY_OUTPUT_VERTICES:",
                 "GL_MAX_GEOMETRY_TOTAL_OUTPUT_COMPONENTS:", "GL_MAX_SAMPLES:",
                 "GL_MAX_RENDERBUFFER_SIZE:", "max planets:"):
         assert key in proc.stdout

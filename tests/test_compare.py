@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
 
 from monkey_render.compare import compare_paths, profile
 from monkey_render.compare.metrics import antialiased_pixels

@@ -6,11 +6,12 @@ import msgspec
 import pytest
 from PIL import Image
 
+from monkey_render.effects.solar_system import max_planets
 from monkey_render.errors import LimitError
 from monkey_render.images import read_image_with_channels
 from monkey_render.job import RenderJob, apply_overrides, run
 from monkey_render.renderer import Renderer
-from monkey_render.scene import Scene, SceneObject, SolarSystemParams
+from monkey_render.scene import Scene, SolarSystemParams
 from monkey_render.writers import quantize
 
 
@@ -79,8 +80,15 @@ def test_more_planets_draw_more(gl, reference_scene):
     assert counts[0] == 0 < counts[1] < counts[2]
 
 
+def test_max_planets_follows_the_spec_limits():
+    # 15 components per vertex: 1024 // 15 = 68 vertices = 22 triangles, one for the Sun.
+    assert max_planets(1024, 1024) == 21
+    # The vertex limit binds: 256 // 3 = 85 triangles.
+    assert max_planets(256, 1024 * 15) == 84
+
+
 def test_too_many_planets_are_refused_before_the_driver(gl, reference_scene):
-    limit = gl.get_integer(0x8DE1) // 15 // 3 - 1
+    limit = max_planets(gl.get_integer(0x8DE0), gl.get_integer(0x8DE1))
     with Renderer(gl, small(with_planets(reference_scene, limit))):
         pass
     with pytest.raises(LimitError, match="GL_MAX_GEOMETRY_TOTAL_OUTPUT_COMPONENTS"):
@@ -139,3 +147,13 @@ def test_user_mesh_is_drawn_as_given(gl, reference_scene, tmp_path):
         monkey = r.render(0).rgba
     assert not np.array_equal(boxed, monkey)
     assert np.count_nonzero(boxed[..., 3] > 0) > 100
+
+
+def test_renderer_refuses_sizes_the_context_cannot_hold(gl, reference_scene):
+    from monkey_render.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="size 0x48"):
+        Renderer(gl, apply_overrides(reference_scene, size=(0, 48)))
+    w, h = gl.max_frame_size()
+    with pytest.raises(LimitError, match=f"size {w + 1}x8 exceeds"):
+        Renderer(gl, apply_overrides(reference_scene, size=(w + 1, 8)))

@@ -8,7 +8,6 @@ import pytest
 from PIL import Image
 
 from monkey_render.errors import SceneError
-from monkey_render.job import RenderJob, run
 from monkey_render.renderer import Renderer
 from monkey_render.scene_loader import load_scene, parse_scene
 from monkey_render.writers import quantize

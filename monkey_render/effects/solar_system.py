@@ -18,6 +18,12 @@ def max_vertices(planets: int) -> int:
     return 3 * (1 + planets)
 
 
+def max_planets(max_output_vertices: int, max_total_components: int) -> int:
+    """The most planets whose geometry output fits both GL limits."""
+    vertices = min(max_output_vertices, max_total_components // COMPONENTS_PER_VERTEX)
+    return vertices // 3 - 1
+
+
 def check_planet_limits(planets: int, max_output_vertices: int, max_total_components: int) -> None:
     """Refuse a planet count whose geometry output the context cannot hold."""
     vertices = max_vertices(planets)
@@ -27,7 +33,7 @@ def check_planet_limits(planets: int, max_output_vertices: int, max_total_compon
             f"GL_MAX_GEOMETRY_OUTPUT_VERTICES = {max_output_vertices}")
     components = vertices * COMPONENTS_PER_VERTEX
     if components > max_total_components:
-        most = max_total_components // COMPONENTS_PER_VERTEX // 3 - 1
+        most = max_planets(max_output_vertices, max_total_components)
         raise LimitError(
             f"planets = {planets} needs {vertices} x {COMPONENTS_PER_VERTEX} = {components} "
             f"geometry output components, above this context's "
