@@ -5,6 +5,7 @@ Bad input exits with status 2 and one line on stderr; other failures with status
 from __future__ import annotations
 
 import re
+import signal
 import sys
 from pathlib import Path
 
@@ -12,8 +13,9 @@ import click
 
 from monkey_render import __version__
 from monkey_render.errors import BadInputError, MonkeyRenderError
-from monkey_render.gl_context import BACKEND_ENV, BACKENDS
-from monkey_render.writers import FORMATS
+from monkey_render.gl_context import BACKEND_ENV, BACKENDS, DEVICE_ENV
+from monkey_render.writers import (DEFAULT_EXR_COMPRESSION, DEFAULT_PNG_COMPRESSION,
+                                   EXR_COMPRESSIONS, FORMATS)
 
 PROG = "monkey-render"
 DEFAULT_SCENE = "coursework"
@@ -47,6 +49,61 @@ _backend_option = click.option(
     "--backend", type=click.Choice(BACKENDS, case_sensitive=False), envvar=BACKEND_ENV,
     default="auto", show_default=True, show_envvar=True,
     help="OpenGL context: EGL (GPU or Mesa llvmpipe), OSMesa, or EGL then OSMesa.")
+_device_option = click.option(
+    "--device", envvar=DEVICE_ENV, default="auto", show_default=True, show_envvar=True,
+    metavar="auto|N|cpu",
+    help="EGL device: the first GPU (else llvmpipe), device N of 'info --devices', or llvmpipe.")
+
+
+def _context_options(fn):
+    """--backend, --device and --require-gpu, shared by the commands that render."""
+    fn = click.option("--require-gpu", is_flag=True,
+                      help="Fail (exit 1) when the context renders on the CPU (llvmpipe, "
+                           "softpipe, swrast).")(fn)
+    return _backend_option(_device_option(fn))
+
+
+def _frame_options(fn):
+    """The options that say what a frame is and how it is written: render and bench."""
+    options = [
+        click.option("--size", callback=_parse_size, metavar="WxH",
+                     help="Frame size in pixels (default: the scene's)."),
+        click.option("--format", "fmt", type=click.Choice(FORMATS, case_sensitive=False),
+                     default="png", show_default=True,
+                     help="png: 8-bit, clamped; exr: half-float RGBA + Z, unclamped."),
+        click.option("--alpha", is_flag=True,
+                     help="PNG with an alpha channel (RGBA); EXR always has one."),
+        click.option("--mesh", metavar="PATH",
+                     help="Draw this mesh (OBJ, glTF/GLB, PLY, STL, OFF) instead of the scene's."),
+        click.option("--samples", type=int, metavar="N",
+                     help="Multisampling: N samples per pixel (default: the scene's "
+                          "[output] samples, 1)."),
+        click.option("--encoders", type=int, metavar="N",
+                     help="Encoder threads writing frames while the next is drawn "
+                          "(default: one per CPU, at most 4). The bytes do not depend on it."),
+        click.option("--png-compression", default=DEFAULT_PNG_COMPRESSION, show_default=True,
+                     metavar="fast|balanced|small|0-9",
+                     help="fast: fpng; balanced: zlib 6; small: zlib 9; or a zlib level."),
+        click.option("--exr-compression", default=DEFAULT_EXR_COMPRESSION, show_default=True,
+                     type=click.Choice(EXR_COMPRESSIONS, case_sensitive=False),
+                     help="EXR compression; lossless: none, rle, zips, zip, piz."),
+    ]
+    for option in reversed(options):
+        fn = option(fn)
+    return _context_options(fn)
+
+
+def _build_job(scene, outdir, frames, start, size, fmt, alpha, mesh, samples, encoders,
+               png_compression, exr_compression):
+    from monkey_render import job as jobs
+    from monkey_render.scene_loader import load_scene
+
+    loaded = jobs.apply_overrides(load_scene(scene), size=size, mesh=mesh, samples=samples)
+    job = jobs.RenderJob(scene=loaded, outdir=outdir, frames=frames, start=start,
+                         format=fmt.lower(), alpha=alpha, png_compression=png_compression,
+                         exr_compression=exr_compression.lower(), encoders=encoders)
+    jobs.validate_meshes(loaded)
+    return job
 
 
 @click.group(cls=_DefaultGroup, context_settings={"help_option_names": ["-h", "--help"]},
@@ -62,44 +119,76 @@ def cli():
               help="A packaged scene name or a scene TOML file.")
 @click.option("--frames", type=int, default=120, show_default=True, help="How many frames.")
 @click.option("--start", type=int, default=0, show_default=True, help="Index of the first frame.")
-@click.option("--size", callback=_parse_size, metavar="WxH", help="Frame size in pixels (default: the scene's).")
-@click.option("--format", "fmt", type=click.Choice(FORMATS, case_sensitive=False), default="png",
-              show_default=True, help="png: 8-bit, clamped; exr: half-float RGBA + Z, unclamped.")
-@click.option("--alpha", is_flag=True, help="PNG with an alpha channel (RGBA); EXR always has one.")
-@click.option("--mesh", metavar="PATH", help="Draw this mesh (OBJ, glTF/GLB, PLY, STL, OFF) instead of the scene's.")
-@_backend_option
+@_frame_options
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
-def render(outdir, scene, frames, start, size, fmt, alpha, mesh, backend, quiet):
+@click.option("-v", "--verbose", is_flag=True, help="Say which renderer, device and encoders run.")
+def render(outdir, scene, frames, start, size, fmt, alpha, mesh, samples, encoders,
+           png_compression, exr_compression, backend, device, require_gpu, quiet, verbose):
     """Render frames of a scene into OUTDIR as frame_0000.png, frame_0001.png, ..."""
     from tqdm import tqdm
 
     from monkey_render import job as jobs
     from monkey_render.gl_context import create_context
-    from monkey_render.scene_loader import load_scene
 
-    loaded = jobs.apply_overrides(load_scene(scene), size=size, mesh=mesh)
-    job = jobs.RenderJob(scene=loaded, outdir=outdir, frames=frames, start=start,
-                         format=fmt.lower(), alpha=alpha)
-    jobs.validate_meshes(loaded)
-    with create_context(backend) as gl:
+    job = _build_job(scene, outdir, frames, start, size, fmt, alpha, mesh, samples, encoders,
+                     png_compression, exr_compression)
+    with create_context(backend, device, require_gpu=require_gpu) as gl:
+        if verbose:
+            desc = gl.describe()
+            where = f"{desc['backend']}" + (f" device {desc['device']}" if desc["device"] else "")
+            click.echo(f"{PROG}: renderer: {desc['renderer']} ({where}); "
+                       f"{job.encoder_threads} encoder thread(s)", err=True)
         with tqdm(total=job.frames, unit="frame", disable=True if quiet else None,
                   file=sys.stderr, leave=False) as bar:
-            written = jobs.run(gl, job, on_frame=lambda _path: bar.update(1))
+            written = jobs.run(gl, job, on_frame=lambda _k, _path: bar.update(1))
     if not quiet:
-        click.echo(f"wrote {len(written)} {job.format.upper()} frames to {outdir}", err=True)
+        click.echo(f"wrote {written} {job.format.upper()} frames to {outdir}", err=True)
+
+
+@cli.command()
+@click.option("--scene", default="solar_system", show_default=True, metavar="NAME|PATH",
+              help="A packaged scene name or a scene TOML file.")
+@click.option("--frames", type=int, default=240, show_default=True,
+              help="Frames measured in each pass, after the warm-up.")
+@click.option("--warmup", type=click.IntRange(min=0), default=10, show_default=True,
+              help="Frames drawn before measuring.")
+@_frame_options
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def bench(scene, frames, warmup, size, fmt, alpha, mesh, samples, encoders, png_compression,
+          exr_compression, backend, device, require_gpu, as_json):
+    """Measure draw, read-back, convert, encode and write per frame, and the render-only and
+    end-to-end throughputs (a benchmark: run it on a quiet machine)."""
+    import json
+
+    from monkey_render.bench import format_result, run_bench
+    from monkey_render.gl_context import create_context
+
+    job = _build_job(scene, Path("."), frames, 0, size, fmt, alpha, mesh, samples, encoders,
+                     png_compression, exr_compression)
+    with create_context(backend, device, require_gpu=require_gpu) as gl:
+        result = run_bench(gl, job, scene, warmup=warmup)
+    click.echo(json.dumps(result.as_dict()) if as_json else format_result(result))
 
 
 @cli.command()
 @_backend_option
-def info(backend):
+@_device_option
+@click.option("--devices", "list_devices", is_flag=True,
+              help="List the EGL devices: index, kind, vendor, renderer, CUDA index.")
+def info(backend, device, list_devices):
     """Print the OpenGL backend, driver and the limits that matter here."""
     from monkey_render.effects.solar_system import max_planets
     from monkey_render.gl_context import create_context
 
-    with create_context(backend) as gl:
+    if list_devices:
+        _print_devices()
+        return
+    with create_context(backend, device) as gl:
         desc = gl.describe()
         limits = gl.limits()
     click.echo(f"backend:  {desc['backend']}")
+    if desc["device"]:
+        click.echo(f"device:   {desc['device']}")
     click.echo(f"vendor:   {desc['vendor']}")
     click.echo(f"renderer: {desc['renderer']}")
     click.echo(f"version:  {desc['version']}")
@@ -109,6 +198,25 @@ def info(backend):
     most = max_planets(limits["GL_MAX_GEOMETRY_OUTPUT_VERTICES"],
                        limits["GL_MAX_GEOMETRY_TOTAL_OUTPUT_COMPONENTS"])
     click.echo(f"max planets: {most}")
+
+
+def _print_devices() -> None:
+    """One line per EGL device; a context is made on each to read its vendor and renderer."""
+    from monkey_render.egl_devices import list_devices
+    from monkey_render.errors import MonkeyRenderError
+    from monkey_render.gl_context import create_context
+
+    for dev in list_devices():
+        try:
+            with create_context("egl", dev.index) as gl:
+                desc = gl.describe()
+            gl_text = f"vendor: {desc['vendor']}; renderer: {desc['renderer']}"
+        except MonkeyRenderError as exc:
+            gl_text = f"no context: {exc}"
+        kind = "cpu" if dev.software else "gpu"
+        cuda = "-" if dev.cuda_index is None else str(dev.cuda_index)
+        drm = dev.drm_file or "-"
+        click.echo(f"{dev.index}: {kind}; {gl_text}; cuda: {cuda}; drm: {drm}")
 
 
 @cli.command()
@@ -154,8 +262,16 @@ def _fail(message: str, status: int) -> None:
     sys.exit(status)
 
 
+def _interrupt_on_sigterm() -> None:
+    """SIGTERM (what Kubernetes, Slurm and ``kill`` send) stops a run as Ctrl-C does."""
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+    signal.signal(signal.SIGTERM, handler)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: runs :func:`cli`, turning exceptions into one line and a status."""
+    _interrupt_on_sigterm()
     try:
         status = cli.main(args=argv, prog_name=PROG, standalone_mode=False)
     except click.UsageError as exc:

@@ -37,5 +37,10 @@ class ContextError(MonkeyRenderError):
     """No usable OpenGL context could be created."""
 
 
+class FrameWriteError(MonkeyRenderError):
+    """A frame could not be written (disk full, file size limit, folder removed mid-run): a
+    runtime failure, exit status 1; the message names the frame, not its temporary file."""
+
+
 class ShaderError(MonkeyRenderError):
     """A shader failed to load, compile or link; the message names the file."""

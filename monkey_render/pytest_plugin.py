@@ -64,13 +64,13 @@ def _as_rgba(image: np.ndarray) -> np.ndarray:
 def write_image_file(image: np.ndarray, path: Path) -> None:
     """``image`` written as the golden would be: PNG (RGB for 3 channels, RGBA for 4) or EXR
     (RGBA, plus Z when a fifth channel is given)."""
-    from monkey_render.writers import write_exr, write_png
+    from monkey_render.writers import write_image
 
     rgba = _as_rgba(image)
     if path.suffix.lower() == ".exr":
-        write_exr(path, rgba[:, :, :4], rgba[:, :, 4] if rgba.shape[2] == 5 else None)
+        write_image(path, rgba[:, :, :4], rgba[:, :, 4] if rgba.shape[2] == 5 else None)
     else:
-        write_png(path, rgba[:, :, :4], alpha=np.asarray(image).shape[2] == 4)
+        write_image(path, rgba[:, :, :np.asarray(image).shape[2]])
 
 
 class GoldenFrame:

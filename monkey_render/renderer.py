@@ -1,7 +1,9 @@
-"""Draws frames of a scene into arrays. Handed a GL context; creates none.
+"""Draws frames of a scene. Handed a GL context; creates none.
 
-One framebuffer (RGBA32F colour, so values above 1.0 survive, and a depth texture) and all
-programs are made once in ``__init__``; :meth:`render` is a pure function of the frame index.
+The render target (typed for what frames are read back as: 8-bit for PNG, float plus depth for
+EXR; see ``targets``) and all programs are made once in ``__init__``; drawing frame k is a
+pure function of k. :meth:`draw` then :meth:`read_into` is the frame loop's path (no
+allocation, no flip); :meth:`render` returns a :class:`Frame` for tests and scripts.
 """
 from __future__ import annotations
 
@@ -13,24 +15,26 @@ import numpy as np
 
 from monkey_render.effects import EFFECTS, Effect, FrameState
 from monkey_render.errors import ConfigError, LimitError
-from monkey_render.gl_context import GLContext
+from monkey_render.gl_context import GL_MAX_SAMPLES, GLContext
 from monkey_render.gpu_assets import AssetCache
 from monkey_render.scene import Scene
 from monkey_render.cube_faces import skybox_faces
 from monkey_render.shaders import ShaderLibrary
 from monkey_render.skybox import Skybox
-from monkey_render.transforms import projection_matrix, view_matrix
+from monkey_render.targets import FLOAT_RGBA_Z, FrameBuffers, PixelFormat, RenderTarget, check_samples
+from monkey_render.transforms import linear_depth, projection_matrix, view_matrix
 
 
 @dataclass(frozen=True, eq=False)
 class Frame:
-    """One rendered frame. ``rgba`` (h, w, 4) float32, linear and unclamped; ``depth`` (h, w)
+    """One rendered frame, row 0 at the top. ``color`` (h, w, 3|4): float32, unclamped, for the
+    float pixel format, uint8 (clamped and rounded) for the 8-bit ones; ``depth`` (h, w)
     float32, view-space distance along the camera axis in scene units (``far`` where nothing
-    was drawn). Row 0 is the top of the image."""
+    was drawn), or None when the pixel format reads no depth."""
 
     index: int
-    rgba: np.ndarray
-    depth: np.ndarray
+    color: np.ndarray
+    depth: np.ndarray | None
 
 
 def check_size(size: tuple[int, int], max_size: tuple[int, int]) -> None:
@@ -44,28 +48,28 @@ def check_size(size: tuple[int, int], max_size: tuple[int, int]) -> None:
 
 
 class Renderer:
-    """Renders ``scene`` at ``scene.output.size`` into float arrays."""
+    """Renders ``scene`` at ``scene.output.size`` with ``scene.output.samples`` samples per
+    pixel, read back as ``pixels`` (default: float32 RGBA and depth)."""
 
-    def __init__(self, gl: GLContext, scene: Scene):
+    def __init__(self, gl: GLContext, scene: Scene, pixels: PixelFormat = FLOAT_RGBA_Z):
         self.gl = gl
         self.scene = scene
+        self.pixels = pixels
         self.size = tuple(scene.output.size)
         check_size(self.size, gl.max_frame_size())
+        check_samples(scene.output.samples, gl.get_integer(GL_MAX_SAMPLES))
         ctx = gl.ctx
         self._shaders = ShaderLibrary(gl)
         self._assets = AssetCache(ctx)
         self._effects: list[Effect] = []
-        self._color = self._depth = self._fbo = None
+        self._target: RenderTarget | None = None
         self._skybox: Skybox | None = None
         try:
             if scene.skybox is not None:
                 self._skybox = Skybox(ctx, self._shaders, skybox_faces(scene.skybox))
             for obj in scene.objects:
                 self._effects.append(EFFECTS[obj.effect](gl, self._shaders, self._assets, obj))
-            self._color = ctx.texture(self.size, 4, dtype="f4")
-            self._depth = ctx.depth_texture(self.size)
-            self._fbo = ctx.framebuffer(color_attachments=[self._color],
-                                        depth_attachment=self._depth)
+            self._target = RenderTarget(gl, self.size, pixels, scene.output.samples)
         except BaseException:
             self.release()
             raise
@@ -80,32 +84,34 @@ class Renderer:
                           camera_position=glm.vec3(*self.scene.camera.position),
                           skybox=self._skybox.texture if self._skybox is not None else None)
 
-    def render(self, k: int) -> Frame:
-        """Frame index ``k`` of the scene."""
+    def draw(self, k: int) -> None:
+        """Draw frame index ``k`` (and resolve it, when multisampled), ready to read."""
         if k < 0:
             raise ConfigError(f"frame index {k} must not be negative")
         ctx = self.gl.ctx
-        self._fbo.use()
-        ctx.viewport = (0, 0, *self.size)
         ctx.enable_only(moderngl.DEPTH_TEST)  # depth test on, culling and blending off
         ctx.depth_func = "<"
-        bg = self.scene.output.background
-        self._fbo.clear(bg[0], bg[1], bg[2], 0.0, depth=1.0)
+        self._target.begin(self.scene.output.background)
         state = self.frame_state(k)
         for effect in self._effects:
             effect.draw(state)
         if self._skybox is not None:
             self._skybox.draw(state)  # last: depth test LEQUAL fills only what is still empty
-        w, h = self.size
-        rgba = np.frombuffer(self._fbo.read(components=4, dtype="f4"), dtype="f4").reshape(h, w, 4)
-        depth = np.frombuffer(self._depth.read(), dtype="f4").reshape(h, w)
-        return Frame(k, np.ascontiguousarray(rgba[::-1]), self._linear_depth(depth[::-1]))
+        self._target.finish()
 
-    def _linear_depth(self, d: np.ndarray) -> np.ndarray:
-        near, far = self.scene.camera.near, self.scene.camera.far
-        z_ndc = 2.0 * d.astype("f8") - 1.0
-        linear = 2.0 * near * far / (far + near - z_ndc * (far - near))
-        return np.where(d >= 1.0, far, linear).astype("f4")
+    def read_into(self, buffers: FrameBuffers) -> None:
+        """Read the frame last drawn into ``buffers`` (``self.pixels.allocate(self.size)``);
+        rows bottom-up, as GL stores them. Waits for the driver, with the GIL released."""
+        self._target.read_into(buffers)
+
+    def render(self, k: int) -> Frame:
+        """Frame index ``k`` as a :class:`Frame` (new arrays, row 0 at the top)."""
+        buffers = self.pixels.allocate(self.size)
+        self.draw(k)
+        self.read_into(buffers)
+        cam = self.scene.camera
+        depth = None if buffers.depth is None else linear_depth(buffers.depth[::-1], cam.near, cam.far)
+        return Frame(k, np.ascontiguousarray(buffers.color[::-1]), depth)
 
     def release(self) -> None:
         """Release every GL object this renderer made; safe to call twice."""
@@ -114,14 +120,8 @@ class Renderer:
         self._effects.clear()
         if self._skybox is not None:
             self._skybox.release()
-        if self._fbo is not None:
-            # moderngl re-binds the last framebuffer used after making a new one; binding a
-            # deleted name is GL_INVALID_OPERATION, so leave the default one bound.
-            self.gl.ctx.detect_framebuffer(0).use()
-        for obj in (self._fbo, self._color, self._depth):
-            if obj is not None:
-                obj.release()
-        self._fbo = self._color = self._depth = None
+        if self._target is not None:
+            self._target.release()
         self._assets.release()
         self._shaders.release()
 

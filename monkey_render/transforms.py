@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from pyglm import glm
 
 from monkey_render.scene import Camera, Transform
@@ -47,3 +48,19 @@ def projection_matrix(cam: Camera, width: int, height: int) -> glm.mat4:
     that is 70 - 22 pi radians, 50.71 degrees, the default ``fov_y_deg``.
     """
     return glm.perspective(math.radians(cam.fov_y_deg), width / height, cam.near, cam.far)
+
+
+def linear_depth(window_depth: np.ndarray, near: float, far: float) -> np.ndarray:
+    """View-space distance along the camera axis, in scene units, of (h, w) float32 window
+    depths in [0, 1] from :func:`projection_matrix`; ``far`` where nothing was drawn (depth 1).
+
+    Float32 throughout: ``near * far / (far - (far - near) * d)``, the inverse of glm's
+    perspective depth mapping with NDC z = 2 d - 1. Returns a new (h, w) float32 array in the
+    input's row order."""
+    n, f = np.float32(near), np.float32(far)
+    d = np.asarray(window_depth, dtype="f4")
+    out = np.multiply(d, f - n, dtype="f4")
+    np.subtract(f, out, out=out)
+    np.divide(n * f, out, out=out)
+    out[d >= 1.0] = f
+    return out

@@ -26,7 +26,7 @@ def test_osmesa_renders_the_same_frame_as_egl(tmp_path):
 
 def test_all_backends_failing_names_each_reason_and_package(monkeypatch):
     def broken(name):
-        def create():
+        def create(device):
             raise OSError(f"{name} is broken in this test")
         return create
 

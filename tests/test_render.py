@@ -12,6 +12,7 @@ from monkey_render.images import read_image_with_channels
 from monkey_render.job import RenderJob, apply_overrides, run
 from monkey_render.renderer import Renderer
 from monkey_render.scene import Scene, SolarSystemParams
+from monkey_render.targets import RGB8, RGBA8
 from monkey_render.writers import quantize
 
 
@@ -33,15 +34,30 @@ def with_planets(scene: Scene, planets: int, orbit_radius: float = 3.0) -> Scene
 def test_reference_frames_match_goldens(gl, reference_scene, golden_frame, k):
     # The goldens were made with Mesa llvmpipe, the renderer CI uses: the plugin's strict
     # profile (docs/compare.md) allows only rounding and a few edge pixels to differ.
-    with Renderer(gl, reference_scene) as r:
-        actual = quantize(r.render(k).rgba, alpha=False)
-    assert actual.shape == (768, 1024, 3)
+    with Renderer(gl, reference_scene, RGB8) as r:  # the 8-bit path that PNG frames take
+        actual = r.render(k).color
+    assert actual.shape == (768, 1024, 3) and actual.dtype == np.uint8
     golden_frame(actual, f"solar_system/frame_{k:04d}.png")
+
+
+@pytest.mark.parametrize("scene_name", ["solar_system", "coursework"])
+def test_8bit_frames_equal_the_clamped_rounded_float_frames(gl, scene_name):
+    """PNG frames are drawn into an 8-bit target and read back as bytes; they must hold what
+    rounding the float frame gives (docs/performance.md), to the last bit, RGB and RGBA."""
+    from monkey_render.scene_loader import load_scene
+
+    scene = load_scene(scene_name)
+    with Renderer(gl, scene) as f, Renderer(gl, scene, RGB8) as rgb, \
+            Renderer(gl, scene, RGBA8) as rgba:
+        for k in (0, 37, 119):
+            reference = f.render(k).color
+            assert np.array_equal(rgb.render(k).color, quantize(reference, alpha=False))
+            assert np.array_equal(rgba.render(k).color, quantize(reference, alpha=True))
 
 
 def test_frames_change_over_time_and_planets_orbit(gl, reference_scene):
     with Renderer(gl, small(reference_scene)) as r:
-        a, b = r.render(0).rgba, r.render(40).rgba
+        a, b = r.render(0).color, r.render(40).color
     assert np.abs(a - b).max() > 0.5
     # Sun (textured, orange) and planets (reddish lit colours) are both present.
     lit = (a[..., 0] > 0.15) & (a[..., 3] > 0)
@@ -50,22 +66,23 @@ def test_frames_change_over_time_and_planets_orbit(gl, reference_scene):
 
 def test_a_frame_is_a_pure_function_of_its_index(gl, reference_scene, tmp_path):
     scene = small(reference_scene)
-    whole = run(gl, RenderJob(scene, tmp_path / "whole", frames=13, start=0))
-    part = run(gl, RenderJob(scene, tmp_path / "part", frames=3, start=10))
+    assert run(gl, RenderJob(scene, tmp_path / "whole", frames=13, start=0)) == 13
+    assert run(gl, RenderJob(scene, tmp_path / "part", frames=3, start=10)) == 3
+    part = sorted((tmp_path / "part").iterdir())
     assert [p.name for p in part] == ["frame_0010.png", "frame_0011.png", "frame_0012.png"]
     for p in part:
         assert p.read_bytes() == (tmp_path / "whole" / p.name).read_bytes()
     # Rendering the same index again after others gives the same pixels: no hidden state.
     with Renderer(gl, scene) as r:
-        first = r.render(5).rgba.copy()
+        first = r.render(5).color.copy()
         r.render(9)
-        assert np.array_equal(first, r.render(5).rgba)
-    assert len(whole) == 13
+        assert np.array_equal(first, r.render(5).color)
+    assert len(list((tmp_path / "whole").iterdir())) == 13
 
 
 def test_planets_use_alpha_04_and_background_is_transparent(gl, reference_scene):
     with Renderer(gl, small(reference_scene)) as r:
-        rgba = r.render(0).rgba
+        rgba = r.render(0).color
     alphas = {round(float(a), 3) for a in np.unique(rgba[..., 3])}
     assert {0.0, 0.4, 1.0} <= alphas
 
@@ -75,7 +92,7 @@ def test_more_planets_draw_more(gl, reference_scene):
     for planets in (0, 3, 5):
         # A short orbit keeps the fourth and fifth planet (4 and 5 orbits out) in view.
         with Renderer(gl, small(with_planets(reference_scene, planets, orbit_radius=1.0))) as r:
-            a = r.render(0).rgba[..., 3]
+            a = r.render(0).color[..., 3]
         counts.append(np.count_nonzero(np.isclose(a, 0.4, atol=0.01)))
     assert counts[0] == 0 < counts[1] < counts[2]
 
@@ -106,8 +123,9 @@ def test_exr_is_half_rgba_plus_float_z_and_unclamped(gl, reference_scene, tmp_pa
     out.close()
     obj = msgspec.structs.replace(reference_scene.objects[0], texture=str(hot))
     scene = small(msgspec.structs.replace(reference_scene, objects=(obj,)))
-    exr, = run(gl, RenderJob(scene, tmp_path / "exr", frames=1, format="exr"))
-    png, = run(gl, RenderJob(scene, tmp_path / "png", frames=1, format="png"))
+    run(gl, RenderJob(scene, tmp_path / "exr", frames=1, format="exr"))
+    run(gl, RenderJob(scene, tmp_path / "png", frames=1, format="png"))
+    exr, png = tmp_path / "exr" / "frame_0000.exr", tmp_path / "png" / "frame_0000.png"
     pixels, names = read_image_with_channels(exr)
     assert names == ("R", "G", "B", "A", "Z")
     inp = oiio.ImageInput.open(str(exr))
@@ -123,8 +141,9 @@ def test_exr_is_half_rgba_plus_float_z_and_unclamped(gl, reference_scene, tmp_pa
 
 def test_png_alpha_flag_writes_rgba(gl, reference_scene, tmp_path):
     scene = small(reference_scene)
-    rgb, = run(gl, RenderJob(scene, tmp_path / "rgb", frames=1))
-    rgba, = run(gl, RenderJob(scene, tmp_path / "rgba", frames=1, alpha=True))
+    run(gl, RenderJob(scene, tmp_path / "rgb", frames=1))
+    run(gl, RenderJob(scene, tmp_path / "rgba", frames=1, alpha=True))
+    rgb, rgba = tmp_path / "rgb" / "frame_0000.png", tmp_path / "rgba" / "frame_0000.png"
     assert Image.open(rgb).mode == "RGB"
     assert Image.open(rgba).mode == "RGBA"
 
@@ -142,9 +161,9 @@ def test_user_mesh_is_drawn_as_given(gl, reference_scene, tmp_path):
     trimesh.creation.box(extents=(1, 1, 1)).export(box)
     scene = small(apply_overrides(reference_scene, mesh=str(box)))
     with Renderer(gl, scene) as r:
-        boxed = r.render(0).rgba
+        boxed = r.render(0).color
     with Renderer(gl, small(reference_scene)) as r:
-        monkey = r.render(0).rgba
+        monkey = r.render(0).color
     assert not np.array_equal(boxed, monkey)
     assert np.count_nonzero(boxed[..., 3] > 0) > 100
 

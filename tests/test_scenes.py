@@ -10,7 +10,7 @@ from PIL import Image
 from monkey_render.errors import SceneError
 from monkey_render.renderer import Renderer
 from monkey_render.scene_loader import load_scene, parse_scene
-from monkey_render.writers import quantize
+from monkey_render.targets import RGB8
 
 from conftest import REPO, run_cli
 
@@ -137,8 +137,8 @@ COURSEWORK_GOLDEN_FRAMES = (0, 40, 80, 119)
 
 @pytest.mark.parametrize("k", COURSEWORK_GOLDEN_FRAMES)
 def test_coursework_frames_match_goldens(gl, golden_frame, k):
-    with Renderer(gl, load_scene("coursework")) as r:
-        actual = quantize(r.render(k).rgba, alpha=False)
+    with Renderer(gl, load_scene("coursework"), RGB8) as r:  # the 8-bit path of PNG frames
+        actual = r.render(k).color
     golden_frame(actual, f"coursework/frame_{k:04d}.png")
 
 
@@ -150,12 +150,12 @@ def test_coursework_shows_every_effect_in_every_frame(gl):
     small = msgspec.structs.replace(scene, output=msgspec.structs.replace(scene.output, size=(256, 192)))
     empty = msgspec.structs.replace(small, objects=())
     with Renderer(gl, empty) as r:
-        sky = r.render(0).rgba
+        sky = r.render(0).color
     for i, obj in enumerate(small.objects):
         alone = msgspec.structs.replace(small, objects=(obj,))
         with Renderer(gl, alone) as r:
             for k in range(0, 120, 17):
-                changed = np.abs(r.render(k).rgba[..., :3] - sky[..., :3]).max(axis=2) > 0.05
+                changed = np.abs(r.render(k).color[..., :3] - sky[..., :3]).max(axis=2) > 0.05
                 assert changed.mean() > 0.01, f"{obj.effect} barely visible in frame {k}"
 
 

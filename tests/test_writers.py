@@ -1,16 +1,32 @@
-"""Frames are written under a temporary name and renamed: a failure leaves nothing behind."""
+"""Frame writers: atomic writes, and every compression choice round-trips through the readers
+users have (Pillow and OpenImageIO), byte-identical between runs."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from monkey_render import writers
-from monkey_render.errors import OutputError
+from monkey_render.errors import ConfigError, FrameWriteError
+from monkey_render.images import read_image_with_channels
+from monkey_render.targets import FrameBuffers
 
 
 @pytest.fixture
 def image():
     return np.linspace(0, 2, 8 * 6 * 4, dtype="f4").reshape(6, 8, 4)
+
+
+@pytest.fixture(scope="module")
+def frame_u8():
+    """A (48, 64, 4) uint8 image with flat areas, gradients and noise, as frames have."""
+    rng = np.random.default_rng(3)
+    img = np.zeros((48, 64, 4), np.uint8)
+    img[:, :, 0] = np.arange(64, dtype=np.uint8)[None, :] * 4
+    img[10:30, 20:50] = rng.integers(0, 256, (20, 30, 4), dtype=np.uint8)
+    img[..., 3] = 255
+    img[0, 0, 3] = 0
+    return img
 
 
 def test_quantize_clamps_and_rounds():
@@ -20,40 +36,109 @@ def test_quantize_clamps_and_rounds():
 
 
 @pytest.mark.parametrize("error", [KeyboardInterrupt, OSError])
-def test_interrupted_png_write_leaves_no_file(tmp_path, image, monkeypatch, error):
-    from PIL import Image
+def test_an_interrupted_write_leaves_no_file(tmp_path, error):
+    def half_then_fail(tmp):
+        tmp.write_bytes(b"\x89PNG half")
+        raise error(28, "No space left on device")
 
-    def explode(self, fh, *args, **kwargs):
-        fh.write(b"\x89PNG half")
-        raise error("stopped mid-write")
-
-    monkeypatch.setattr(Image.Image, "save", explode)
     target = tmp_path / "frame_0000.png"
-    with pytest.raises((KeyboardInterrupt, OutputError)):
-        writers.write_png(target, image)
+    with pytest.raises((KeyboardInterrupt, FrameWriteError)) as info:
+        writers.atomic_write(target, half_then_fail)
     assert list(tmp_path.iterdir()) == []
+    if error is OSError:  # a runtime failure naming the frame, never its temporary file
+        assert str(info.value) == f"{target}: cannot write frame: No space left on device"
 
 
-def test_existing_frame_is_kept_whole_until_the_new_one_is_complete(tmp_path, image, monkeypatch):
-    from PIL import Image
-
+def test_an_existing_frame_is_kept_whole_until_the_new_one_is_complete(tmp_path, image):
     target = tmp_path / "frame_0000.png"
-    writers.write_png(target, image)
+    writers.write_image(target, image)
     before = target.read_bytes()
-    monkeypatch.setattr(Image.Image, "save", lambda *a, **k: (_ for _ in ()).throw(KeyboardInterrupt()))
+
+    def fail(tmp):
+        tmp.write_bytes(b"partial")
+        raise KeyboardInterrupt
+
     with pytest.raises(KeyboardInterrupt):
-        writers.write_png(target, image * 0)
+        writers.atomic_write(target, fail)
     assert target.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["frame_0000.png"]
 
 
 def test_exr_round_trip_keeps_values_above_one(tmp_path, image):
-    from monkey_render.images import read_image_with_channels
-
     depth = np.full((6, 8), 123.5, "f4")
-    writers.write_exr(tmp_path / "f.exr", image, depth)
+    writers.write_image(tmp_path / "f.exr", image, depth)
     pixels, names = read_image_with_channels(tmp_path / "f.exr")
     assert names == ("R", "G", "B", "A", "Z")
-    np.testing.assert_allclose(pixels[..., :4], image, rtol=1e-3)
+    np.testing.assert_array_equal(pixels[..., :4], image.astype(np.float16).astype("f4"))
     assert pixels[..., 4].tolist() == depth.tolist()
     assert [p.name for p in tmp_path.iterdir()] == ["f.exr"]
+
+
+def _bottom_up(img: np.ndarray) -> FrameBuffers:
+    return FrameBuffers(np.ascontiguousarray(img[::-1]), None)
+
+
+@pytest.mark.parametrize("compression", ["fast", "balanced", "small", "0", "1", "9"])
+@pytest.mark.parametrize("alpha", [False, True])
+def test_png_compressions_round_trip_through_pillow_and_openimageio(tmp_path, frame_u8,
+                                                                     compression, alpha):
+    expected = frame_u8 if alpha else frame_u8[..., :3]
+    writer = writers.PngWriter(compression, alpha=alpha)
+    first, second = tmp_path / "a.png", tmp_path / "b.png"
+    writer.write(_bottom_up(expected), first)
+    writer.write(_bottom_up(expected), second)
+    assert first.read_bytes() == second.read_bytes()  # same frame, same bytes
+    with Image.open(first) as img:
+        assert img.format == "PNG" and img.mode == ("RGBA" if alpha else "RGB")
+        assert np.array_equal(np.asarray(img), expected)
+    pixels, _ = read_image_with_channels(first)
+    assert np.array_equal(np.rint(pixels * 255).astype(np.uint8), expected)
+
+
+def test_smaller_png_presets_write_smaller_files(tmp_path, frame_u8):
+    sizes = {}
+    for name in ("fast", "balanced", "small", "0"):
+        writers.PngWriter(name).write(_bottom_up(frame_u8[..., :3]), tmp_path / f"{name}.png")
+        sizes[name] = (tmp_path / f"{name}.png").stat().st_size
+    assert sizes["0"] > sizes["fast"] > sizes["small"]
+    assert sizes["balanced"] >= sizes["small"]
+
+
+@pytest.mark.parametrize("compression", writers.EXR_COMPRESSIONS)
+def test_exr_compressions_round_trip_through_openimageio(tmp_path, compression):
+    import OpenImageIO as oiio
+
+    rng = np.random.default_rng(5)
+    color = (rng.random((40, 56, 4)) * 3).astype("f4")
+    depth = rng.random((40, 56)).astype("f4")
+    writer = writers.ExrWriter(near=0.01, far=1000.0, compression=compression)
+    path = tmp_path / "f.exr"
+    writer.write(FrameBuffers(color, depth), path)
+    inp = oiio.ImageInput.open(str(path))
+    assert inp.spec().get_string_attribute("compression") == compression
+    inp.close()
+    pixels, names = read_image_with_channels(path)
+    assert names == ("R", "G", "B", "A", "Z")
+    half = color[::-1].astype(np.float16).astype("f4")
+    from monkey_render.transforms import linear_depth
+
+    z = linear_depth(depth[::-1], 0.01, 1000.0)
+    if compression in writers.EXR_LOSSLESS:
+        assert np.array_equal(pixels[..., :4], half)
+        assert np.array_equal(pixels[..., 4], z)
+    else:  # lossy: close on average (this is noise, their worst case), not equal
+        assert np.abs(pixels[..., :4] - half).mean() < 0.05 * np.abs(half).mean()
+    again = tmp_path / "g.exr"
+    writer.write(FrameBuffers(color, depth), again)
+    assert path.read_bytes() == again.read_bytes()  # no time stamp in the header
+
+
+@pytest.mark.parametrize("bad", ["turbo", "10", "-1", ""])
+def test_bad_png_compression_is_refused(bad):
+    with pytest.raises(ConfigError, match="png compression"):
+        writers.PngWriter(bad)
+
+
+def test_bad_exr_compression_is_refused():
+    with pytest.raises(ConfigError, match="exr compression 'zstd'"):
+        writers.ExrWriter(0.1, 10.0, "zstd")

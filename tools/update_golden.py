@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from monkey_render.gl_context import create_context
-from monkey_render.job import RenderJob, write_frame
+from monkey_render.job import RenderJob
 from monkey_render.renderer import Renderer
 from monkey_render.scene_loader import load_scene
 
@@ -25,9 +25,14 @@ def main(scene_name: str, indices: list[int]) -> None:
     outdir = GOLDEN / scene_name
     outdir.mkdir(parents=True, exist_ok=True)
     job = RenderJob(scene, outdir, frames=max(indices) + 1)
-    with create_context("egl") as gl, Renderer(gl, scene) as renderer:
+    writer = job.writer()
+    with create_context("egl") as gl, Renderer(gl, scene, writer.pixels) as renderer:
+        buffers = writer.pixels.allocate(renderer.size)
         for k in indices:
-            print(write_frame(job, renderer.render(k)))
+            renderer.draw(k)
+            renderer.read_into(buffers)
+            writer.write(buffers, job.frame_path(k))
+            print(job.frame_path(k))
 
 
 if __name__ == "__main__":
