@@ -262,10 +262,15 @@ def _fail(message: str, status: int) -> None:
     sys.exit(status)
 
 
+class _Terminated(BaseException):
+    """Raised in the main thread on SIGTERM. Not a KeyboardInterrupt, which click answers
+    with an empty line first (right after a ^C on a terminal, odd in a farm's log)."""
+
+
 def _interrupt_on_sigterm() -> None:
     """SIGTERM (what Kubernetes, Slurm and ``kill`` send) stops a run as Ctrl-C does."""
     def handler(signum, frame):
-        raise KeyboardInterrupt
+        raise _Terminated
     signal.signal(signal.SIGTERM, handler)
 
 
@@ -282,7 +287,7 @@ def main(argv: list[str] | None = None) -> None:
                                       f" (see '{exc.ctx.command_path} --help')"), 2)
     except click.ClickException as exc:
         _fail(exc.format_message(), exc.exit_code or 1)
-    except (click.Abort, KeyboardInterrupt):
+    except (click.Abort, KeyboardInterrupt, _Terminated):
         _fail("interrupted; frames already written are complete, none is half-written", 130)
     except BadInputError as exc:
         _fail(str(exc), 2)

@@ -162,10 +162,14 @@ class ExrWriter:
         return OpenEXR.File(header, channels)
 
     def store(self, exr_file, path: Path) -> None:
-        try:
-            atomic_write(path, lambda tmp: exr_file.write(str(tmp)))
-        except RuntimeError as exc:  # OpenEXR reports I/O errors as RuntimeError
-            raise FrameWriteError(f"{path}: cannot write frame: {' '.join(str(exc).split())}") from None
+        def write(tmp: Path) -> None:
+            try:
+                exr_file.write(str(tmp))
+            except RuntimeError as exc:  # OpenEXR's I/O errors; they name the temporary file
+                reason = " ".join(str(exc).replace(f'"{tmp}"', "").replace(str(tmp), "").split())
+                raise OSError(reason.replace(" .", ".")) from None
+
+        atomic_write(path, write)
 
     def write(self, buffers: FrameBuffers, path: Path) -> None:
         """Convert, encode and store one frame at ``path``."""

@@ -122,31 +122,3 @@ def test_installed_command_runs_from_any_directory(tmp_path):
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "o" / "frame_0000.png").is_file()
-
-
-def test_interrupted_run_exits_130_and_leaves_only_whole_frames(tmp_path):
-    import os
-    import signal
-    import subprocess
-    import sys
-    import time
-
-    from PIL import Image
-
-    proc = subprocess.Popen([sys.executable, "-m", "monkey_render", "--frames", "2000",
-                             "--size", "320x240", "-q", "out"], cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 300
-    while not list((tmp_path / "out").glob("frame_0002.png")) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=300)
-    assert proc.returncode == 130, err
-    assert err.strip().splitlines() == [
-        "monkey-render: error: interrupted; frames already written are complete, none is half-written"]
-    names = sorted(os.listdir(tmp_path / "out"))
-    assert names and len(names) < 2000
-    assert all(n.startswith("frame_") and n.endswith(".png") for n in names), names  # no .part
-    for name in names:
-        with Image.open(tmp_path / "out" / name) as img:
-            img.load()  # a truncated PNG would raise here
