@@ -91,7 +91,7 @@ def run_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int = 10) 
     outdir is ignored: frames go to a temporary folder, removed afterwards)."""
     validate_meshes(job.scene)
     writer = job.writer()
-    compression = str(job.png_compression if job.format == "png" else job.exr_compression)
+    compression = str(writer.compression)
     result = BenchResult(scene=scene_name, size=tuple(job.scene.output.size), format=job.format,
                          samples=job.scene.output.samples, compression=compression,
                          encoders=job.encoder_threads, frames=job.frames, warmup=warmup,

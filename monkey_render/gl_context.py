@@ -248,8 +248,12 @@ def create_context(backend: str | None = None, device: str | int | None = None,
     if isinstance(choice, int) and name == "osmesa":
         raise ConfigError(f"device {choice}: an EGL device index needs --backend egl or auto "
                           "(OSMesa renders on the CPU only)")
-    order = ("egl", "osmesa") if name == "auto" and not isinstance(choice, int) else (
-        ("egl",) if name == "auto" else (name,))
+    if name != "auto":
+        order: tuple[str, ...] = (name,)
+    elif isinstance(choice, int):
+        order = ("egl",)  # a device index names an EGL device: no OSMesa fallback
+    else:
+        order = ("egl", "osmesa")
     failures = []
     gl = None
     for candidate in order:

@@ -54,13 +54,16 @@ def linear_depth(window_depth: np.ndarray, near: float, far: float) -> np.ndarra
     """View-space distance along the camera axis, in scene units, of (h, w) float32 window
     depths in [0, 1] from :func:`projection_matrix`; ``far`` where nothing was drawn (depth 1).
 
-    Float32 throughout: ``near * far / (far - (far - near) * d)``, the inverse of glm's
-    perspective depth mapping with NDC z = 2 d - 1. Returns a new (h, w) float32 array in the
-    input's row order."""
+    The inverse of glm's perspective depth mapping (NDC z = 2 d - 1), in float32 as
+    ``near * far / (far * (1 - d) + near * d)``: written so, ``1 - d`` is exact and nothing
+    cancels, so the result is within a few float32 units in the last place of the exact
+    value (the old ``far - (far - near) * d`` lost digits near the far plane). Returns a new
+    array in the input's row order."""
     n, f = np.float32(near), np.float32(far)
     d = np.asarray(window_depth, dtype="f4")
-    out = np.multiply(d, f - n, dtype="f4")
-    np.subtract(f, out, out=out)
+    out = np.subtract(np.float32(1.0), d, dtype="f4")
+    out *= f
+    out += d * n
     np.divide(n * f, out, out=out)
     out[d >= 1.0] = f
     return out

@@ -55,3 +55,21 @@ def test_projection_fov_is_70_radians_read_as_an_angle():
     p = as_math(projection_matrix(Camera(), 1024, 768))
     assert p[1, 1] == pytest.approx(1.0 / math.tan(math.radians(50.71) / 2), rel=1e-5)
     assert p[0, 0] == pytest.approx(p[1, 1] * 768 / 1024, rel=1e-5)
+
+
+def test_linear_depth_in_float32_is_the_exact_inverse_to_a_few_ulps():
+    import numpy as np
+
+    from monkey_render.transforms import linear_depth
+
+    near, far = 0.01, 1000.0
+    # Window depths of view distances from near to far (what a D24 buffer holds), and 1.
+    z = np.geomspace(near, far, 20001)
+    d = (far * (z - near) / (z * (far - near))).astype("f4")
+    d = np.append(d, np.float32(1.0))
+    exact = 2 * near * far / (far + near - (2 * d.astype("f8") - 1) * (far - near))
+    exact[-1] = far
+    got = linear_depth(d, near, far)
+    assert got.dtype == np.float32
+    np.testing.assert_allclose(got, exact, rtol=6e-7)  # about 5 float32 ulps
+    assert got[-1] == np.float32(far)
