@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -37,8 +38,11 @@ def reference_scene():
 
 
 def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None) -> subprocess.CompletedProcess:
-    """Run ``python -m monkey_render ARGS`` in a fresh process, as a user would."""
+    """Run ``python -m monkey_render ARGS`` in a fresh process, as a user would: by default
+    outside the checkout, so that the installed package is what runs, not the source tree."""
     full_env = dict(os.environ)
     full_env.update(env or {})
+    if cwd is None:
+        cwd = Path(tempfile.gettempdir())
     return subprocess.run([sys.executable, "-m", "monkey_render", *args], cwd=cwd, env=full_env,
                           capture_output=True, text=True, timeout=600)
