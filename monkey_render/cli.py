@@ -4,6 +4,7 @@ Bad input exits with status 2 and one line on stderr; other failures with status
 """
 from __future__ import annotations
 
+import os
 import re
 import signal
 import sys
@@ -12,8 +13,9 @@ from pathlib import Path
 import click
 
 from monkey_render import __version__
-from monkey_render.errors import BadInputError, MonkeyRenderError
+from monkey_render.errors import BadInputError, ContextError, MonkeyRenderError, Terminated
 from monkey_render.gl_context import BACKEND_ENV, BACKENDS, DEVICE_ENV
+from monkey_render.progress import PROGRESS_MODES
 from monkey_render.writers import (DEFAULT_EXR_COMPRESSION, DEFAULT_PNG_COMPRESSION,
                                    EXR_COMPRESSIONS, FORMATS)
 
@@ -93,17 +95,38 @@ def _frame_options(fn):
     return _context_options(fn)
 
 
-def _build_job(scene, outdir, frames, start, size, fmt, alpha, mesh, samples, encoders,
-               png_compression, exr_compression):
+def _build_job(scene, outdir, frames, size, fmt, alpha, mesh, samples, encoders,
+               png_compression, exr_compression, **more):
+    """The RenderJob of the options; ``frames`` is a FrameSet."""
     from monkey_render import job as jobs
     from monkey_render.scene_loader import load_scene
 
     loaded = jobs.apply_overrides(load_scene(scene), size=size, mesh=mesh, samples=samples)
-    job = jobs.RenderJob(scene=loaded, outdir=outdir, frames=frames, start=start,
-                         format=fmt.lower(), alpha=alpha, png_compression=png_compression,
-                         exr_compression=exr_compression.lower(), encoders=encoders)
+    job = jobs.RenderJob(scene=loaded, outdir=outdir, frames=frames, format=fmt.lower(),
+                         alpha=alpha, png_compression=png_compression,
+                         exr_compression=exr_compression.lower(), encoders=encoders, **more)
     jobs.validate_meshes(loaded)
     return job
+
+
+def _frame_set(ctx: click.Context, frames: int, start: int, spec: str | None):
+    """--range SPEC, or --frames N from --start K; not both."""
+    from click.core import ParameterSource
+
+    from monkey_render.frame_spec import frames_from, parse_frame_spec
+
+    if spec is None:
+        return frames_from(start, frames)
+    given = [f"--{name}" for name in ("frames", "start")
+             if ctx.get_parameter_source(name) not in (ParameterSource.DEFAULT, None)]
+    if given:
+        raise click.UsageError(f"--range names the frames itself: drop {' and '.join(given)}")
+    return parse_frame_spec(spec)
+
+
+EXIT_CODES = """Exit status: 0 every frame is in place (rendered now or before); 1 a frame failed to
+render or write (a retry may help); 2 bad input (a retry will not help); 3 no usable OpenGL
+context on this machine (retry on another); 130 interrupted (Ctrl-C or SIGTERM)."""
 
 
 @click.group(cls=_DefaultGroup, context_settings={"help_option_names": ["-h", "--help"]},
@@ -113,36 +136,113 @@ def cli():
     """Headless renderer of the Monkey Solar System: PNG/EXR frames with no display or GPU."""
 
 
-@cli.command()
+@cli.command(epilog=EXIT_CODES)
 @click.argument("outdir", type=click.Path(path_type=Path))
 @click.option("--scene", default=DEFAULT_SCENE, show_default=True, metavar="NAME|PATH",
               help="A packaged scene name or a scene TOML file.")
 @click.option("--frames", type=int, default=120, show_default=True, help="How many frames.")
 @click.option("--start", type=int, default=0, show_default=True, help="Index of the first frame.")
+@click.option("--range", "frame_range", metavar="SPEC",
+              help="Frames as farms write them: 1-120, 1-120x2 (step), 3,5,10-20 (instead of "
+                   "--frames/--start).")
 @_frame_options
-@click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
+@click.option("--shard", metavar="I/N|auto",
+              help="Render part I (from 0) of N contiguous parts; auto: from Kubernetes' "
+                   "JOB_COMPLETION_INDEX or Slurm's SLURM_ARRAY_TASK_ID.")
+@click.option("--shards", type=int, envvar="MONKEY_RENDER_SHARDS", show_envvar=True,
+              help="N for --shard auto on Kubernetes (the Job's completions).")
+@click.option("--overwrite", is_flag=True,
+              help="Render every frame, even over another job's frames in OUTDIR.")
+@click.option("--jobs", type=int, default=1, show_default=True,
+              help="Local worker processes, each with its own GL context.")
+@click.option("--dask", "dask_address", envvar="MONKEY_RENDER_DASK", show_envvar=True,
+              metavar="ADDRESS", help="Render on a Dask cluster (tcp://host:8786); workers "
+                                      "must see OUTDIR and run one thread each.")
+@click.option("--chunk-size", type=int, metavar="N",
+              help="Frames per task with --jobs or --dask (default: about 4 tasks per worker).")
+@click.option("--progress", type=click.Choice(PROGRESS_MODES), default="auto", show_default=True,
+              help="auto: a bar on a terminal; bar; json: one JSON line per event on stderr; none.")
+@click.option("-q", "--quiet", is_flag=True, help="Same as --progress none, and no summary line.")
 @click.option("-v", "--verbose", is_flag=True, help="Say which renderer, device and encoders run.")
-def render(outdir, scene, frames, start, size, fmt, alpha, mesh, samples, encoders,
-           png_compression, exr_compression, backend, device, require_gpu, quiet, verbose):
-    """Render frames of a scene into OUTDIR as frame_0000.png, frame_0001.png, ..."""
-    from tqdm import tqdm
+@click.pass_context
+def render(ctx, outdir, scene, frames, start, frame_range, size, fmt, alpha, mesh, samples,
+           encoders, png_compression, exr_compression, backend, device, require_gpu, shard,
+           shards, overwrite, jobs, dask_address, chunk_size, progress, quiet, verbose):
+    """Render frames of a scene into OUTDIR as frame_0000.png, frame_0001.png, ...
 
-    from monkey_render import job as jobs
-    from monkey_render.gl_context import create_context
+    A re-run of the same job renders only the frames that are missing or damaged (checked
+    against OUTDIR's manifest); a different job into the same OUTDIR is refused."""
+    from monkey_render import job as jobs_module
+    from monkey_render.gl_context import ContextSpec
+    from monkey_render.progress import make_progress
+    from monkey_render.shards import parse_shard
 
-    job = _build_job(scene, outdir, frames, start, size, fmt, alpha, mesh, samples, encoders,
-                     png_compression, exr_compression)
-    with create_context(backend, device, require_gpu=require_gpu) as gl:
+    job = _build_job(scene, outdir, _frame_set(ctx, frames, start, frame_range), size, fmt,
+                     alpha, mesh, samples, encoders, png_compression, exr_compression,
+                     shard=parse_shard(shard, shards), overwrite=overwrite)
+    spec = ContextSpec(backend, device, require_gpu)
+    mode = "none" if quiet else progress
+    with _executor(spec, jobs, dask_address, chunk_size) as executor:
         if verbose:
-            desc = gl.describe()
-            where = f"{desc['backend']}" + (f" device {desc['device']}" if desc["device"] else "")
-            click.echo(f"{PROG}: renderer: {desc['renderer']} ({where}); "
-                       f"{job.encoder_threads} encoder thread(s)", err=True)
-        with tqdm(total=job.frames, unit="frame", disable=True if quiet else None,
-                  file=sys.stderr, leave=False) as bar:
-            written = jobs.run(gl, job, on_frame=lambda _k, _path: bar.update(1))
-    if not quiet:
-        click.echo(f"wrote {written} {job.format.upper()} frames to {outdir}", err=True)
+            click.echo(f"{PROG}: {executor.describe()}; {job.encoder_threads} encoder "
+                       "thread(s)", err=True)
+        summary = jobs_module.run_job(job, executor, make_progress(mode))
+    if mode in ("auto", "bar"):
+        kind = job.format.upper()
+        if summary.rendered == 0 and summary.skipped:
+            click.echo(f"all {summary.frames} {kind} frames in {outdir} are already done "
+                       "(checked against its manifest): nothing to render", err=True)
+        else:
+            skipped = f" ({summary.skipped} already done)" if summary.skipped else ""
+            click.echo(f"wrote {summary.rendered} {kind} frames to {outdir}{skipped}", err=True)
+
+
+class _executor:
+    """The executor for the options, closed on exit: this process, --jobs N, or --dask."""
+
+    def __init__(self, spec, jobs: int, dask_address: str | None, chunk_size: int | None):
+        self._args = (spec, jobs, dask_address, chunk_size)
+        self._executor = self._gl = None
+
+    def __enter__(self):
+        from monkey_render import executors
+
+        spec, jobs, dask_address, chunk_size = self._args
+        if dask_address:
+            self._executor = executors.DaskExecutor(dask_address, spec, chunk_size)
+        elif jobs != 1:
+            self._executor = executors.ProcessExecutor(jobs, spec, chunk_size)
+        else:
+            if chunk_size is not None:
+                executors.chunk_size(1, 1, chunk_size)  # still refuse a bad value
+            self._gl = spec.create()
+            self._executor = executors.LocalExecutor(self._gl)
+        return self._executor
+
+    def __exit__(self, *exc):
+        if self._executor is not None:
+            self._executor.close()
+        if self._gl is not None:
+            self._gl.release()
+
+
+@cli.command(epilog="Exit status: 0 every frame is in place as the manifest says; 1 a frame is "
+                    "missing or damaged; 2 no manifest, or manifests of several jobs.")
+@click.argument("outdir", type=click.Path(path_type=Path))
+def verify(outdir):
+    """Check that every frame of OUTDIR's job is present with the size and SHA-256 its
+    manifest records; list what is missing or damaged."""
+    from monkey_render.manifest import verify_outdir
+
+    result = verify_outdir(outdir)
+    for name, problem in result.problems:
+        click.echo(f"{name}: {problem}")
+    good = result.expected - len(result.problems)
+    if result.problems:
+        click.echo(f"{good} of {result.expected} frames verified; {len(result.problems)} "
+                   f"missing or damaged (job {result.job[:12]})", err=True)
+        sys.exit(1)
+    click.echo(f"all {result.expected} frames verified (job {result.job[:12]})", err=True)
 
 
 @cli.command()
@@ -163,8 +263,10 @@ def bench(scene, frames, warmup, size, fmt, alpha, mesh, samples, encoders, png_
     from monkey_render.bench import format_result, run_bench
     from monkey_render.gl_context import create_context
 
-    job = _build_job(scene, Path("."), frames, 0, size, fmt, alpha, mesh, samples, encoders,
-                     png_compression, exr_compression)
+    from monkey_render.frame_spec import frames_from
+
+    job = _build_job(scene, Path("."), frames_from(0, frames), size, fmt, alpha, mesh, samples,
+                     encoders, png_compression, exr_compression)
     with create_context(backend, device, require_gpu=require_gpu) as gl:
         result = run_bench(gl, job, scene, warmup=warmup)
     click.echo(json.dumps(result.as_dict()) if as_json else format_result(result))
@@ -262,15 +364,10 @@ def _fail(message: str, status: int) -> None:
     sys.exit(status)
 
 
-class _Terminated(BaseException):
-    """Raised in the main thread on SIGTERM. Not a KeyboardInterrupt, which click answers
-    with an empty line first (right after a ^C on a terminal, odd in a farm's log)."""
-
-
 def _interrupt_on_sigterm() -> None:
     """SIGTERM (what Kubernetes, Slurm and ``kill`` send) stops a run as Ctrl-C does."""
     def handler(signum, frame):
-        raise _Terminated
+        raise Terminated  # not KeyboardInterrupt: click prints a blank line for that
     signal.signal(signal.SIGTERM, handler)
 
 
@@ -287,12 +384,19 @@ def main(argv: list[str] | None = None) -> None:
                                       f" (see '{exc.ctx.command_path} --help')"), 2)
     except click.ClickException as exc:
         _fail(exc.format_message(), exc.exit_code or 1)
-    except (click.Abort, KeyboardInterrupt, _Terminated):
+    except (click.Abort, KeyboardInterrupt, Terminated):
         _fail("interrupted; frames already written are complete, none is half-written", 130)
     except BadInputError as exc:
         _fail(str(exc), 2)
+    except ContextError as exc:
+        _fail(str(exc), 3)
     except MonkeyRenderError as exc:
         _fail(str(exc), 1)
     except BrokenPipeError:
         sys.exit(1)
+    except Exception as exc:  # a bug or a library's surprise: still one line, unless debugging
+        if os.environ.get("MONKEY_RENDER_DEBUG"):
+            raise
+        _fail(f"internal error: {type(exc).__name__}: {exc} (set MONKEY_RENDER_DEBUG=1 for "
+              "the traceback)", 1)
     sys.exit(status if isinstance(status, int) else 0)

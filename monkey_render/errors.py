@@ -34,7 +34,7 @@ class LimitError(BadInputError):
 
 
 class ContextError(MonkeyRenderError):
-    """No usable OpenGL context could be created."""
+    """No usable OpenGL context could be created: exit status 3 (retry on another node)."""
 
 
 class FrameWriteError(MonkeyRenderError):
@@ -42,5 +42,19 @@ class FrameWriteError(MonkeyRenderError):
     runtime failure, exit status 1; the message names the frame, not its temporary file."""
 
 
+class WorkerError(MonkeyRenderError):
+    """A worker process or the Dask cluster failed (a worker died, the scheduler cannot be
+    reached): a runtime failure, exit status 1; a retry may help."""
+
+
+class JobMismatchError(BadInputError):
+    """The output folder holds frames of another job (see ``--overwrite``)."""
+
+
 class ShaderError(MonkeyRenderError):
     """A shader failed to load, compile or link; the message names the file."""
+
+
+class Terminated(BaseException):
+    """Raised in the main thread on SIGTERM, so a run stops as on Ctrl-C (exit status 130).
+    A BaseException, as KeyboardInterrupt is, so that no ``except Exception`` swallows it."""

@@ -13,6 +13,7 @@ written finish (or fail and remove their temporary files), then the exception pr
 from __future__ import annotations
 
 import os
+import time
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from pathlib import Path
 from typing import Callable, Iterable, Protocol
@@ -20,6 +21,7 @@ from typing import Callable, Iterable, Protocol
 from monkey_render.errors import ConfigError
 from monkey_render.renderer import Renderer
 from monkey_render.targets import FrameBuffers, PixelFormat
+from monkey_render.writers import Written
 
 MAX_AUTO_ENCODERS = 4
 
@@ -27,7 +29,7 @@ MAX_AUTO_ENCODERS = 4
 class FrameWriter(Protocol):
     pixels: PixelFormat
 
-    def write(self, buffers: FrameBuffers, path: Path) -> None: ...
+    def write(self, buffers: FrameBuffers, path: Path) -> Written: ...
 
 
 def usable_cpus() -> int:
@@ -53,26 +55,27 @@ def check_encoders(encoders: int) -> None:
 
 def render_frames(renderer: Renderer, writer: FrameWriter, indices: Iterable[int],
                   path_of: Callable[[int], Path], encoders: int,
-                  on_frame: Callable[[int, Path], None] | None = None) -> int:
+                  on_frame: Callable[[int, Path, Written, float], None] | None = None) -> int:
     """Draw every frame of ``indices`` and write it to ``path_of(k)`` with ``encoders``
-    threads; ``on_frame(k, path)`` is called in this thread once frame k is in place.
+    threads; ``on_frame(k, path, written, seconds)`` is called in this thread once frame k is
+    in place, ``seconds`` from the start of its drawing.
 
     Returns the number of frames written. A frame's bytes do not depend on ``encoders``."""
     check_encoders(encoders)
     free = [writer.pixels.allocate(renderer.size) for _ in range(encoders + 1)]
-    inflight: dict[Future, tuple[int, Path, FrameBuffers]] = {}
+    inflight: dict[Future, tuple[int, Path, FrameBuffers, float]] = {}
     written = 0
 
     def harvest(block: bool) -> None:
         nonlocal written
         finished, _ = wait(inflight, timeout=None if block else 0, return_when=FIRST_COMPLETED)
         for future in finished:
-            k, path, buffers = inflight.pop(future)
-            future.result()  # re-raises the writer's error here, in the calling thread
+            k, path, buffers, started = inflight.pop(future)
+            info = future.result()  # re-raises the writer's error here, in the calling thread
             free.append(buffers)
             written += 1
             if on_frame is not None:
-                on_frame(k, path)
+                on_frame(k, path, info, time.perf_counter() - started)
 
     with ThreadPoolExecutor(encoders, thread_name_prefix="monkey-render-encoder") as pool:
         try:
@@ -80,10 +83,11 @@ def render_frames(renderer: Renderer, writer: FrameWriter, indices: Iterable[int
                 while not free:
                     harvest(block=True)
                 buffers = free.pop()
+                started = time.perf_counter()
                 renderer.draw(k)
                 renderer.read_into(buffers)
                 path = path_of(k)
-                inflight[pool.submit(writer.write, buffers, path)] = (k, path, buffers)
+                inflight[pool.submit(writer.write, buffers, path)] = (k, path, buffers, started)
                 harvest(block=False)
             while inflight:
                 harvest(block=True)

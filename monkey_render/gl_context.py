@@ -15,6 +15,7 @@ import ctypes
 import ctypes.util
 import os
 import re
+from dataclasses import dataclass
 from typing import Callable
 
 import moderngl
@@ -274,6 +275,18 @@ def create_context(backend: str | None = None, device: str | int | None = None,
         raise ContextError(f"the OpenGL renderer is {renderer}, which renders on the CPU; "
                            "--require-gpu needs a GPU (see 'monkey-render info --devices')")
     return gl
+
+
+@dataclass(frozen=True)
+class ContextSpec:
+    """How to make a context, sent to worker processes that make their own."""
+
+    backend: str | None = None
+    device: str | int | None = None
+    require_gpu: bool = False
+
+    def create(self) -> GLContext:
+        return create_context(self.backend, self.device, require_gpu=self.require_gpu)
 
 
 def _check_version(ctx: moderngl.Context, backend: str) -> None:

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
+import socket
 import sys
 from pathlib import Path
 
@@ -69,9 +71,30 @@ def read_image_with_channels(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
     return pixels, names
 
 
+_HOST = re.sub(r"[^A-Za-z0-9_-]", "_", socket.gethostname()) or "host"
+TEMPORARY = re.compile(r"^\.(?P<final>.+)\.(?P<host>[A-Za-z0-9_-]+)-(?P<pid>\d+)\.part$")
+"""Names made by :func:`temporary_name`: ``.<final>.<host>-<pid>.part``."""
+
+
 def temporary_name(final: Path) -> Path:
-    """Where ``final`` is written before it is renamed into place (same folder, hidden)."""
-    return final.with_name(f".{final.name}.{os.getpid()}.part")
+    """Where ``final`` is written before it is renamed into place: the same folder, hidden,
+    named after this host and process so that runs on several machines sharing a folder can
+    tell their own leftovers from another's work in progress."""
+    return final.with_name(f".{final.name}.{_HOST}-{os.getpid()}.part")
+
+
+def is_stale_temporary(name: str) -> bool:
+    """Whether ``name`` is a temporary file left by a dead process of this host."""
+    m = TEMPORARY.match(name)
+    if not m or m.group("host") != _HOST:
+        return False
+    try:
+        os.kill(int(m.group("pid")), 0)
+    except ProcessLookupError:
+        return True
+    except (PermissionError, OverflowError, ValueError):
+        return False
+    return False
 
 
 def commit(tmp: Path, final: Path) -> None:

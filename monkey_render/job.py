@@ -1,71 +1,120 @@
-"""Rendering a run of frames to files: the library entry point the CLI calls.
+"""Rendering a job to files: the library entry point the CLI calls.
 
-A frame is a pure function of (scene, frame index), so any sub-range of a run writes the
-same bytes as the same frames of the whole run, which is what resuming and sharding need.
+A frame is a pure function of (scene, frame index), so any part of a job writes the same bytes
+as the same frames of the whole job: this is what resuming, shards and workers rest on. A run
+first checks everything that can be refused (options, meshes, GL limits) before touching the
+output folder; then it reads the folder's manifests, refuses a folder that holds another
+job's frames (unless ``overwrite``), skips every frame already in place with the size and
+SHA-256 its manifest records, and renders the rest, appending each frame to its manifest.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import msgspec
 
-from monkey_render.errors import ConfigError
-from monkey_render.frame_loop import check_encoders, default_encoders, render_frames
-from monkey_render.gl_context import GLContext
+from monkey_render.errors import ConfigError, JobMismatchError, Terminated
+from monkey_render.frame_loop import check_encoders, default_encoders
+from monkey_render.frame_spec import FrameSet, frames_from
+from monkey_render.identity import describe_difference, identity_hash, job_identity
+from monkey_render.manifest import (FrameRecord, ManifestWriter, check_frame, manifest_name,
+                                    read_manifests, remove_manifests)
 from monkey_render.mesh import load_mesh
-from monkey_render.output_dir import prepare_outdir
-from monkey_render.renderer import Renderer
+from monkey_render.output_dir import prepare_outdir, remove_stale_temporaries
+from monkey_render.progress import Progress
 from monkey_render.scene import Scene
 from monkey_render.writers import (DEFAULT_EXR_COMPRESSION, DEFAULT_PNG_COMPRESSION, FORMATS,
                                    ExrWriter, PngWriter, writer_for)
 
 
+def frame_name(k: int, suffix: str) -> str:
+    """``frame_KKKK.suffix``: at least 4 digits, more only when k needs them (Blender's ####),
+    so names never depend on which frames a run renders."""
+    return f"frame_{k:04d}.{suffix}"
+
+
 @dataclass(frozen=True)
 class RenderJob:
-    """What to render: ``frames`` frames from index ``start`` into ``outdir``, with
-    ``encoders`` encoder threads (None: one per CPU, at most 4)."""
+    """What to render: ``frames`` (a :class:`FrameSet`, or a count from index ``start``) of
+    ``scene`` into ``outdir``; with ``shard = (i, n)`` only part i of n of them. ``encoders``
+    encoder threads (None: one per CPU, at most 4); ``overwrite`` replaces another job's
+    frames instead of refusing."""
 
     scene: Scene
     outdir: Path
-    frames: int = 120
+    frames: FrameSet | int = 120
     start: int = 0
     format: str = "png"
     alpha: bool = False
     png_compression: str | int = DEFAULT_PNG_COMPRESSION
     exr_compression: str = DEFAULT_EXR_COMPRESSION
     encoders: int | None = None
+    shard: tuple[int, int] | None = None
+    overwrite: bool = False
 
     def __post_init__(self) -> None:
-        if self.frames <= 0:
-            raise ConfigError(f"frames {self.frames}: must be at least 1")
-        if self.start < 0:
-            raise ConfigError(f"start {self.start}: must not be negative")
+        if isinstance(self.frames, int):
+            object.__setattr__(self, "frames", frames_from(self.start, self.frames))
         if self.format not in FORMATS:
             raise ConfigError(f"unknown format {self.format!r}: choose one of {', '.join(FORMATS)}")
         if self.encoders is not None:
             check_encoders(self.encoders)
+        if self.shard is not None:
+            self.frames.shard(*self.shard)  # refuses a bad shard
         self.writer()  # refuses a bad compression before any work
 
     @property
-    def indices(self) -> range:
-        return range(self.start, self.start + self.frames)
+    def indices(self) -> FrameSet:
+        """The frames this run renders: all of ``frames``, or its shard."""
+        return self.frames if self.shard is None else self.frames.shard(*self.shard)
 
     @property
     def encoder_threads(self) -> int:
         return self.encoders if self.encoders is not None else default_encoders()
 
     def frame_path(self, k: int) -> Path:
-        """``outdir/frame_KKKK.ext``: k zero-padded to 4 digits, more when the run needs them."""
-        digits = max(4, len(str(self.indices[-1])))
-        return self.outdir / f"frame_{k:0{digits}d}.{self.format}"
+        return self.outdir / frame_name(k, self.format)
 
     def writer(self) -> PngWriter | ExrWriter:
         """The frame writer for this job's format and options."""
         cam = self.scene.camera
         return writer_for(self.format, alpha=self.alpha, png_compression=self.png_compression,
                           exr_compression=self.exr_compression, near=cam.near, far=cam.far)
+
+    @property
+    def compression(self) -> str:
+        return str(self.writer().compression)
+
+    def render_key(self) -> str:
+        """A hash of what decides the pixels and bytes, the renderer aside: workers keep one
+        renderer per key."""
+        text = json.dumps([msgspec.to_builtins(self.scene), self.format, self.alpha,
+                           self.compression], sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+@dataclass
+class RunSummary:
+    """How a run went: frames in this run, rendered now, skipped as already done."""
+
+    job: str
+    frames: int
+    rendered: int = 0
+    skipped: int = 0
+    seconds: float = 0.0
+    workers: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Plan:
+    job: str
+    identity: dict
+    to_render: FrameSet
+    skipped: tuple[tuple[int, Path], ...]
 
 
 def apply_overrides(scene: Scene, size: tuple[int, int] | None = None,
@@ -91,16 +140,74 @@ def validate_meshes(scene: Scene) -> None:
         load_mesh(obj.mesh)
 
 
-def run(gl: GLContext, job: RenderJob,
-        on_frame: Callable[[int, Path], None] | None = None) -> int:
-    """Render and write the whole job; returns how many frames were written.
+def plan_run(job: RenderJob, renderer: str) -> Plan:
+    """Prepare the output folder and decide what to render (see the module docstring)."""
+    identity = job_identity(job.scene, job.format, job.alpha, job.compression, renderer)
+    digest = identity_hash(identity)
+    prepare_outdir(job.outdir)
+    remove_stale_temporaries(job.outdir)
+    state = read_manifests(job.outdir)
+    others = [h for h in state.identities if h != digest]
+    if others and not job.overwrite:
+        raise JobMismatchError(
+            f"{job.outdir}: holds frames of another job ("
+            f"{describe_difference(state.identities[others[0]], identity)}); "
+            "use another folder, or --overwrite to render this job over them")
+    if job.overwrite:
+        remove_manifests(state)
+        return Plan(digest, identity, job.indices, ())
+    todo, skipped = [], []
+    for k in job.indices:
+        record = state.record(digest, k)
+        if record is not None and record.file == job.frame_path(k).name \
+                and check_frame(job.outdir, record) is None:
+            skipped.append((k, job.frame_path(k)))
+        else:
+            todo.append(k)
+    return Plan(digest, identity, FrameSet.of(todo), tuple(skipped))
 
-    Everything that can be refused (meshes, sizes, samples, planet limits, the output folder)
-    is checked before the first frame is written; ``on_frame(k, path)`` is called after
-    each frame is in place."""
+
+def run_job(job: RenderJob, executor, progress: Progress | None = None) -> RunSummary:
+    """Render ``job`` with ``executor`` (``executors``), resuming from the folder's manifests."""
+    progress = progress if progress is not None else Progress()
     validate_meshes(job.scene)
-    writer = job.writer()
-    with Renderer(gl, job.scene, writer.pixels) as renderer:
-        prepare_outdir(job.outdir)
-        return render_frames(renderer, writer, job.indices, job.frame_path,
-                             job.encoder_threads, on_frame)
+    renderer = executor.prepare(job)
+    plan = plan_run(job, renderer)
+    summary = RunSummary(plan.job, len(job.indices), skipped=len(plan.skipped))
+    t0 = time.perf_counter()
+    shard = None if job.shard is None else f"{job.shard[0]}/{job.shard[1]}"
+    progress.start(plan.job, summary.frames, list(plan.skipped), outdir=str(job.outdir),
+                   shard=shard, renderer=renderer)
+    status = "failed"
+    try:
+        with ManifestWriter(job.outdir / manifest_name(job.shard)) as manifest:
+            manifest.job(plan.job, plan.identity, job.frames, shard)
+
+            def on_frame(k: int, name: str, size: int, digest: str, seconds: float) -> None:
+                manifest.frame(FrameRecord(plan.job, k, name, size, digest))
+                summary.rendered += 1
+                progress.frame(k, job.outdir / name, seconds)
+
+            if len(plan.to_render):
+                summary.workers = executor.render(job, plan.job, plan.to_render, on_frame)
+        status = "ok"
+    except (KeyboardInterrupt, Terminated):
+        status = "interrupted"
+        raise
+    finally:
+        summary.seconds = time.perf_counter() - t0
+        progress.end(status, summary.rendered, summary.skipped, summary.seconds,
+                     workers=summary.workers)
+        progress.close()
+    return summary
+
+
+def run(gl, job: RenderJob, progress: Progress | None = None) -> RunSummary:
+    """Render ``job`` in this process with context ``gl``."""
+    from monkey_render.executors import LocalExecutor
+
+    executor = LocalExecutor(gl)
+    try:
+        return run_job(job, executor, progress)
+    finally:
+        executor.close()

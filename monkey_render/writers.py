@@ -11,7 +11,9 @@ docs/performance.md).
 """
 from __future__ import annotations
 
+import hashlib
 import io
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -38,15 +40,33 @@ def quantize(rgba: np.ndarray, alpha: bool) -> np.ndarray:
     return np.rint(np.clip(channels, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
-def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+@dataclass(frozen=True)
+class Written:
+    """What was written: the file's size in bytes and its SHA-256 (hex)."""
+
+    size: int
+    sha256: str
+
+
+def atomic_write(path: Path, write: Callable[[Path], None],
+                 data: bytes | None = None) -> Written:
     """Call ``write(tmp)`` on a temporary name beside ``path``, then rename it onto ``path``.
 
-    An OSError (disk full, file size limit, folder removed) becomes :class:`FrameWriteError`
-    naming ``path``; on any failure or interruption the temporary file is removed."""
+    ``data`` is the file's bytes when the caller has them (else the file is read back to hash
+    it). An OSError (disk full, file size limit, folder removed) becomes
+    :class:`FrameWriteError` naming ``path``; on any failure or interruption the temporary
+    file is removed."""
+    from monkey_render.identity import file_digest
+
     tmp = temporary_name(path)
     try:
         write(tmp)
+        if data is not None:
+            written = Written(len(data), hashlib.sha256(data).hexdigest())
+        else:
+            written = Written(tmp.stat().st_size, file_digest(tmp))
         commit(tmp, path)
+        return written
     except OSError as exc:
         discard(tmp)
         raise FrameWriteError(f"{path}: cannot write frame: {exc.strerror or exc}") from None
@@ -112,12 +132,12 @@ class PngWriter:
         img.save(out, format="PNG", compress_level=self.compression)
         return out.getvalue()
 
-    def store(self, data: bytes, path: Path) -> None:
-        atomic_write(path, _write_bytes(data))
+    def store(self, data: bytes, path: Path) -> Written:
+        return atomic_write(path, _write_bytes(data), data)
 
-    def write(self, buffers: FrameBuffers, path: Path) -> None:
+    def write(self, buffers: FrameBuffers, path: Path) -> Written:
         """Convert, encode and store one frame at ``path``."""
-        self.store(self.encode(self.convert(buffers)), path)
+        return self.store(self.encode(self.convert(buffers)), path)
 
 
 def exr_channels(rgba: np.ndarray, z: np.ndarray | None = None) -> dict[str, np.ndarray]:
@@ -161,7 +181,7 @@ class ExrWriter:
         header = {"compression": compression, "type": OpenEXR.scanlineimage}
         return OpenEXR.File(header, channels)
 
-    def store(self, exr_file, path: Path) -> None:
+    def store(self, exr_file, path: Path) -> Written:
         def write(tmp: Path) -> None:
             try:
                 exr_file.write(str(tmp))
@@ -169,11 +189,11 @@ class ExrWriter:
                 reason = " ".join(str(exc).replace(f'"{tmp}"', "").replace(str(tmp), "").split())
                 raise OSError(reason.replace(" .", ".")) from None
 
-        atomic_write(path, write)
+        return atomic_write(path, write)
 
-    def write(self, buffers: FrameBuffers, path: Path) -> None:
+    def write(self, buffers: FrameBuffers, path: Path) -> Written:
         """Convert, encode and store one frame at ``path``."""
-        self.store(self.encode(self.convert(buffers)), path)
+        return self.store(self.encode(self.convert(buffers)), path)
 
 
 def write_image(path: Path, image: np.ndarray, z: np.ndarray | None = None) -> None:
