@@ -94,7 +94,7 @@ def run_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int = 10) 
     compression = str(writer.compression)
     result = BenchResult(scene=scene_name, size=tuple(job.scene.output.size), format=job.format,
                          samples=job.scene.output.samples, compression=compression,
-                         encoders=job.encoder_threads, frames=job.frames, warmup=warmup,
+                         encoders=job.encoder_threads, frames=len(job.indices), warmup=warmup,
                          environment=environment(gl))
     indices = job.indices
     with Renderer(gl, job.scene, writer.pixels) as renderer, \

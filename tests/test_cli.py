@@ -84,8 +84,10 @@ def test_bad_backend_from_environment(tmp_path):
 def test_default_job_writes_distinct_frames_and_render_is_the_same_command(tmp_path):
     proc = run_cli("--frames", "120", "--size", "64x48", "-q", "out", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    frames = sorted((tmp_path / "out").iterdir())
+    frames = sorted((tmp_path / "out").glob("frame_*"))
     assert [f.name for f in frames] == [f"frame_{k:04d}.png" for k in range(120)]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        *(f.name for f in frames), "manifest.jsonl"]
     assert len({hashlib.sha256(f.read_bytes()).hexdigest() for f in frames}) == 120
     proc = run_cli("render", "--frames", "2", "--start", "7", "--size", "64x48", "-q", "again",
                    cwd=tmp_path)

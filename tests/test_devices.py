@@ -85,7 +85,7 @@ def test_info_devices_lists_index_kind_and_renderer():
     ([], {"MONKEY_RENDER_DEVICE": "9"}, 2, ["device 9"]),
     (["--device", "gpu"], {}, 2, ["device 'gpu'"]),
     (["--backend", "osmesa", "--device", "0"], {}, 2, ["device 0", "EGL"]),
-    (["--require-gpu"], {}, 1, ["llvmpipe", "--require-gpu needs a GPU"]),
+    (["--require-gpu"], {}, 3, ["llvmpipe", "--require-gpu needs a GPU"]),  # retry elsewhere
 ])
 def test_device_errors_on_the_command_line(tmp_path, args, env, status, words):
     proc = run_cli(*args, "--frames", "1", "-q", "out", cwd=tmp_path, env=env)

@@ -20,7 +20,9 @@ SMALL = ("--scene", "coursework", "--size", "160x120", "-q")
 
 
 def _frames(folder: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+    """Every file in ``folder`` but its manifests, by name."""
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())
+            if not p.name.startswith("manifest")}
 
 
 @pytest.mark.parametrize("fmt", ["png", "exr"])
@@ -85,7 +87,7 @@ def test_exr_write_failure_names_the_frame_not_its_temporary_file(tmp_path):
     line, = proc.stderr.strip().splitlines()
     assert re.fullmatch(r"monkey-render: error: out/frame_000[01]\.exr: cannot write frame: .+", line)
     assert ".part" not in line
-    assert os.listdir(tmp_path / "out") == []
+    assert os.listdir(tmp_path / "out") == ["manifest.jsonl"]
 
 
 def _start(tmp_path: Path, *args: str) -> subprocess.Popen:
@@ -113,7 +115,7 @@ def test_a_signal_mid_run_exits_130_leaving_only_whole_frames(tmp_path, sig, fmt
     assert proc.returncode == 130, err
     assert err.strip().splitlines() == [
         "monkey-render: error: interrupted; frames already written are complete, none is half-written"]
-    names = sorted(os.listdir(tmp_path / "out"))
+    names = sorted(n for n in os.listdir(tmp_path / "out") if n != "manifest.jsonl")
     assert 6 <= len(names) < 3000
     assert all(re.fullmatch(rf"frame_\d{{4}}\.{fmt}", n) for n in names), names  # no .part
     for name in names:

@@ -66,9 +66,9 @@ def test_frames_change_over_time_and_planets_orbit(gl, reference_scene):
 
 def test_a_frame_is_a_pure_function_of_its_index(gl, reference_scene, tmp_path):
     scene = small(reference_scene)
-    assert run(gl, RenderJob(scene, tmp_path / "whole", frames=13, start=0)) == 13
-    assert run(gl, RenderJob(scene, tmp_path / "part", frames=3, start=10)) == 3
-    part = sorted((tmp_path / "part").iterdir())
+    assert run(gl, RenderJob(scene, tmp_path / "whole", frames=13, start=0)).rendered == 13
+    assert run(gl, RenderJob(scene, tmp_path / "part", frames=3, start=10)).rendered == 3
+    part = sorted((tmp_path / "part").glob("frame_*"))
     assert [p.name for p in part] == ["frame_0010.png", "frame_0011.png", "frame_0012.png"]
     for p in part:
         assert p.read_bytes() == (tmp_path / "whole" / p.name).read_bytes()
@@ -77,7 +77,7 @@ def test_a_frame_is_a_pure_function_of_its_index(gl, reference_scene, tmp_path):
         first = r.render(5).color.copy()
         r.render(9)
         assert np.array_equal(first, r.render(5).color)
-    assert len(list((tmp_path / "whole").iterdir())) == 13
+    assert len(list((tmp_path / "whole").glob("frame_*"))) == 13
 
 
 def test_planets_use_alpha_04_and_background_is_transparent(gl, reference_scene):
@@ -148,10 +148,14 @@ def test_png_alpha_flag_writes_rgba(gl, reference_scene, tmp_path):
     assert Image.open(rgba).mode == "RGBA"
 
 
-def test_frame_names_widen_past_9999(reference_scene, tmp_path):
-    job = RenderJob(reference_scene, tmp_path, frames=2, start=9999)
-    assert job.frame_path(9999).name == "frame_09999.png"
-    assert RenderJob(reference_scene, tmp_path, frames=2).frame_path(1).name == "frame_0001.png"
+def test_frame_names_do_not_depend_on_the_range(reference_scene, tmp_path):
+    """Four digits always, more only when the index needs them (Blender's ####): shards and
+    resumed runs agree on every name, whatever frames they render."""
+    job = RenderJob(reference_scene, tmp_path, frames=3, start=9998)
+    assert [job.frame_path(k).name for k in job.indices] == [
+        "frame_9998.png", "frame_9999.png", "frame_10000.png"]
+    assert RenderJob(reference_scene, tmp_path, frames=200).frame_path(5).name == "frame_0005.png"
+    assert RenderJob(reference_scene, tmp_path, frames=2, start=5).frame_path(5).name == "frame_0005.png"
 
 
 def test_user_mesh_is_drawn_as_given(gl, reference_scene, tmp_path):
