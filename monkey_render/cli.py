@@ -60,7 +60,7 @@ _device_option = click.option(
 def _context_options(fn):
     """--backend, --device and --require-gpu, shared by the commands that render."""
     fn = click.option("--require-gpu", is_flag=True,
-                      help="Fail (exit 1) when the context renders on the CPU (llvmpipe, "
+                      help="Fail (exit 3) when the context renders on the CPU (llvmpipe, "
                            "softpipe, swrast).")(fn)
     return _backend_option(_device_option(fn))
 

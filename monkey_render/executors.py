@@ -155,6 +155,7 @@ class DaskExecutor(_ChunkedExecutor):
             raise ConfigError(f"--dask needs Dask: {DASK_HINT}") from None
         self.context, self.chunk = context, chunk
         self._distributed = distributed
+        _quiet_dask_logging()
         try:
             self._client = distributed.Client(address, timeout="10s", set_as_default=False)
         except (OSError, TimeoutError, ValueError) as exc:
@@ -216,6 +217,17 @@ class DaskExecutor(_ChunkedExecutor):
 
     def close(self) -> None:
         self._client.close()
+
+
+def _quiet_dask_logging() -> None:
+    """Dask's client logs warnings on stderr (a lost worker, a rescheduled key): in this
+    process stderr belongs to the progress report and the one-line error. What matters comes
+    back as an exception, or as the chunk being retried."""
+    import logging
+
+    for name in ["distributed", *logging.root.manager.loggerDict]:
+        if name == "distributed" or name.startswith("distributed."):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 def _key_part(indices: tuple[int, ...]) -> str:

@@ -97,9 +97,12 @@ def test_default_job_writes_distinct_frames_and_render_is_the_same_command(tmp_p
 
 
 def test_help_and_version():
-    for args in (["--help"], ["render", "--help"], ["info", "--help"]):
+    for args in (["--help"], ["render", "--help"], ["info", "--help"], ["verify", "--help"],
+                 ["bench", "--help"]):
         proc = run_cli(*args)
         assert proc.returncode == 0 and "Usage:" in proc.stdout
+    render_help = " ".join(run_cli("render", "--help").stdout.split())
+    assert "Exit status: 0 every frame is in place" in render_help and "3 no usable OpenGL" in render_help
     proc = run_cli("--version")
     assert proc.returncode == 0 and "monkey-render, version" in proc.stdout
 

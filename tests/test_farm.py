@@ -24,7 +24,10 @@ def frames_of(folder: Path) -> dict[str, bytes]:
 
 def events(stderr: str) -> list[dict]:
     """The JSON lines of --progress json (every line must be one)."""
-    return [json.loads(line) for line in stderr.strip().splitlines()]
+    lines = stderr.strip().splitlines()
+    bad = [line for line in lines if not line.startswith("{")]
+    assert not bad, f"not JSON on stderr: {bad[:3]}"
+    return [json.loads(line) for line in lines]
 
 
 def rendered(stderr: str) -> list[int]:
