@@ -124,8 +124,8 @@ class ProcessExecutor(_ChunkedExecutor):
         futures = [self._pool.submit(render_chunk, task)
                    for task in self._tasks(job, job_hash, frames)]
         workers: dict = {}
+        pending = set(futures)
         try:
-            pending = set(futures)
             while pending:
                 done, pending = wait(pending, return_when=FIRST_EXCEPTION)
                 for future in done:
@@ -134,9 +134,12 @@ class ProcessExecutor(_ChunkedExecutor):
             raise WorkerError("a worker process died mid-run; frames in place are whole and "
                               "listed in the manifest: run the same command again to resume") from None
         except BaseException:
-            for future in futures:
+            for future in pending:
                 future.cancel()
-            wait(futures)  # chunks already running finish their frames
+            wait(pending)  # chunks already running finish their frames...
+            for future in pending:  # ...which go in the manifest, so a re-run skips them
+                if future.done() and not future.cancelled() and future.exception() is None:
+                    self._collect(future.result(), on_frame, workers)
             raise
         return workers
 
@@ -199,6 +202,7 @@ class DaskExecutor(_ChunkedExecutor):
                                        key=f"monkey-render-{job_hash[:16]}-{_key_part(task.indices)}")
                    for task in tasks]
         workers: dict = {}
+        collected: set = set()
         try:
             for future in self._distributed.as_completed(futures, loop=self._client.loop):
                 try:
@@ -209,9 +213,13 @@ class DaskExecutor(_ChunkedExecutor):
                     if type(exc).__name__ == "KilledWorker":
                         raise WorkerError(f"Dask workers kept dying on a chunk: {exc}") from None
                     raise
+                collected.add(future.key)
                 self._collect(result, on_frame, workers)
         except BaseException:
-            self._client.cancel(futures)
+            finished = [f for f in futures if f.key not in collected and f.status == "finished"]
+            self._client.cancel([f for f in futures if f.status != "finished"])
+            for future in finished:  # done before the stop: list them, so a re-run skips them
+                self._collect(future.result(), on_frame, workers)
             raise
         return workers
 

@@ -359,3 +359,36 @@ def test_an_unreachable_scheduler_is_one_line(tmp_path):
     assert proc.returncode == 1
     line, = proc.stderr.strip().splitlines()
     assert "cannot reach the Dask scheduler" in line
+
+
+def test_without_dask_installed_dask_runs_say_what_to_install(tmp_path):
+    shim = tmp_path / "shim"
+    shim.mkdir()
+    (shim / "distributed.py").write_text("raise ImportError('no distributed here')\n")
+    proc = run_cli(*SMALL, "--frames", "2", "--dask", "tcp://127.0.0.1:1", "-q", str(tmp_path / "o"),
+                   env={"PYTHONPATH": str(shim)})
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "monkey-render: error: --dask needs Dask: pip install 'monkey-render[dask]'"]
+
+
+def test_sigterm_stops_a_multi_process_run_cleanly_and_the_rerun_completes(tmp_path):
+    args = ("--scene", "solar_system", "--size", "320x240", "--frames", "1500", "--jobs", "2",
+            "--chunk-size", "10")
+    out = tmp_path / "o"
+    proc = subprocess.Popen(_cli(*args, "-q", str(out)), stderr=subprocess.PIPE, text=True)
+    while len(list(out.glob("frame_*"))) < 30:
+        assert proc.poll() is None, "the run ended before it could be stopped"
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1].endswith("interrupted; frames already written are "
+                                                  "complete, none is half-written")
+    assert len(list(out.glob("frame_*"))) < 1500
+    assert not [n for n in os.listdir(out) if n.endswith(".part")]  # workers finished theirs
+    again = run_cli(*args, "--progress", "json", str(out))
+    assert again.returncode == 0, again.stderr
+    end = events(again.stderr)[-1]
+    assert end["skipped"] >= 30 and end["rendered"] + end["skipped"] == 1500
+    assert run_cli("verify", str(out)).returncode == 0
