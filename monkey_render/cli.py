@@ -16,6 +16,7 @@ from monkey_render import __version__
 from monkey_render.errors import BadInputError, ContextError, MonkeyRenderError, Terminated
 from monkey_render.gl_context import BACKEND_ENV, BACKENDS, DEVICE_ENV
 from monkey_render.progress import PROGRESS_MODES
+from monkey_render.video import VIDEO_FORMATS
 from monkey_render.writers import (DEFAULT_EXR_COMPRESSION, DEFAULT_PNG_COMPRESSION,
                                    EXR_COMPRESSIONS, FORMATS)
 
@@ -70,9 +71,9 @@ def _frame_options(fn):
     options = [
         click.option("--size", callback=_parse_size, metavar="WxH",
                      help="Frame size in pixels (default: the scene's)."),
-        click.option("--format", "fmt", type=click.Choice(FORMATS, case_sensitive=False),
-                     default="png", show_default=True,
-                     help="png: 8-bit, clamped; exr: half-float RGBA + Z, unclamped."),
+        click.option("--format", "fmt", type=click.Choice(FORMATS + VIDEO_FORMATS, case_sensitive=False),
+                     help="png (default): 8-bit, clamped; exr: half-float RGBA + Z, unclamped; "
+                          "mp4, webm, mov, gif: one video file (default: from OUTPUT's suffix)."),
         click.option("--alpha", is_flag=True,
                      help="PNG with an alpha channel (RGBA); EXR always has one."),
         click.option("--mesh", metavar="PATH",
@@ -96,17 +97,58 @@ def _frame_options(fn):
 
 
 def _build_job(scene, outdir, frames, size, fmt, alpha, mesh, samples, encoders,
-               png_compression, exr_compression, **more):
-    """The RenderJob of the options; ``frames`` is a FrameSet."""
+               png_compression, exr_compression, sets=(), video=None, **more):
+    """The RenderJob of the options; ``frames`` is a FrameSet; ``video`` the --fps, --codec,
+    --crf, --preset and --pix-fmt values for video formats."""
     from monkey_render import job as jobs
     from monkey_render.scene_loader import load_scene
+    from monkey_render.video import video_options
 
-    loaded = jobs.apply_overrides(load_scene(scene), size=size, mesh=mesh, samples=samples)
-    job = jobs.RenderJob(scene=loaded, outdir=outdir, frames=frames, format=fmt.lower(),
+    fmt = (fmt or _format_from_suffix(outdir)).lower()
+    loaded = jobs.apply_overrides(load_scene(scene, sets), size=size, mesh=mesh, samples=samples)
+    if fmt in VIDEO_FORMATS:
+        if outdir.suffix.lower() != f".{fmt}":
+            raise click.UsageError(f"--format {fmt} writes one video file: give OUTPUT as a file "
+                                   f"such as {outdir / ('solar.' + fmt) if outdir.suffix == '' else outdir.with_suffix('.' + fmt)}")
+        fps, codec, crf, preset, pix_fmt = video or (None,) * 5
+        options = video_options(fmt, fps or loaded.timeline.fps, codec, crf, preset, pix_fmt, alpha)
+        more.update(video=options, video_file=outdir)
+        outdir = outdir.parent
+    elif video and any(v is not None for v in video):
+        raise click.UsageError("--fps, --codec, --crf, --preset and --pix-fmt are for video "
+                               "formats (mp4, webm, mov, gif)")
+    job = jobs.RenderJob(scene=loaded, outdir=outdir, frames=frames, format=fmt,
                          alpha=alpha, png_compression=png_compression,
                          exr_compression=exr_compression.lower(), encoders=encoders, **more)
     jobs.validate_meshes(loaded)
     return job
+
+
+def _format_from_suffix(output: Path) -> str:
+    """A video format when OUTPUT ends in .mp4, .webm, .mov or .gif; else png."""
+    suffix = output.suffix.lower().lstrip(".")
+    return suffix if suffix in VIDEO_FORMATS else "png"
+
+
+def _video_options(fn):
+    """--fps, --codec, --crf, --preset, --pix-fmt (video formats only)."""
+    options = [
+        click.option("--fps", type=click.FloatRange(min=0, min_open=True, max=1000),
+                     help="Video frame rate (default: the scene's [timeline] fps)."),
+        click.option("--codec", help="Video codec (default: libx264 for mp4, libvpx-vp9 for "
+                                     "webm, prores_ks for mov, gif for gif)."),
+        click.option("--crf", type=int, help="Constant rate factor: lower is better and larger "
+                                              "(default 18 for H.264, 32 for VP9)."),
+        click.option("--preset", help="x264/x265 speed preset (default veryfast)."),
+        click.option("--pix-fmt", help="Pixel format of the video (default yuv420p; ProRes: "
+                                       "yuv422p10le, with --alpha yuva444p10le)."),
+        click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
+                     help="Override a scene key (repeatable): objects.0.solar_system.planets=5, "
+                          "camera.fov_y_deg=60, output.background=[0,0,0.1]."),
+    ]
+    for option in reversed(options):
+        fn = option(fn)
+    return fn
 
 
 def _frame_set(ctx: click.Context, frames: int, start: int, spec: str | None):
@@ -137,7 +179,7 @@ def cli():
 
 
 @cli.command(epilog=EXIT_CODES)
-@click.argument("outdir", type=click.Path(path_type=Path))
+@click.argument("outdir", metavar="OUTPUT", type=click.Path(path_type=Path))
 @click.option("--scene", default=DEFAULT_SCENE, show_default=True, metavar="NAME|PATH",
               help="A packaged scene name or a scene TOML file.")
 @click.option("--frames", type=int, default=120, show_default=True, help="How many frames.")
@@ -146,6 +188,7 @@ def cli():
               help="Frames as farms write them: 1-120, 1-120x2 (step), 3,5,10-20 (instead of "
                    "--frames/--start).")
 @_frame_options
+@_video_options
 @click.option("--shard", metavar="I/N|auto",
               help="Render part I (from 0) of N contiguous parts; auto: from Kubernetes' "
                    "JOB_COMPLETION_INDEX or Slurm's SLURM_ARRAY_TASK_ID.")
@@ -166,12 +209,15 @@ def cli():
 @click.option("-v", "--verbose", is_flag=True, help="Say which renderer, device and encoders run.")
 @click.pass_context
 def render(ctx, outdir, scene, frames, start, frame_range, size, fmt, alpha, mesh, samples,
-           encoders, png_compression, exr_compression, backend, device, require_gpu, shard,
-           shards, overwrite, jobs, dask_address, chunk_size, progress, quiet, verbose):
-    """Render frames of a scene into OUTDIR as frame_0000.png, frame_0001.png, ...
+           encoders, png_compression, exr_compression, backend, device, require_gpu, fps,
+           codec, crf, preset, pix_fmt, sets, shard, shards, overwrite, jobs, dask_address,
+           chunk_size, progress, quiet, verbose):
+    """Render frames of a scene into OUTPUT, a folder (frame_0000.png, frame_0001.png, ...) or,
+    for mp4, webm, mov and gif, one video file (monkey-render --frames 240 out/solar.mp4).
 
     A re-run of the same job renders only the frames that are missing or damaged (checked
-    against OUTDIR's manifest); a different job into the same OUTDIR is refused."""
+    against the folder's manifest), and keeps a finished video; a different job into the same
+    folder or file is refused."""
     from monkey_render import job as jobs_module
     from monkey_render.gl_context import ContextSpec
     from monkey_render.progress import make_progress
@@ -179,15 +225,23 @@ def render(ctx, outdir, scene, frames, start, frame_range, size, fmt, alpha, mes
 
     job = _build_job(scene, outdir, _frame_set(ctx, frames, start, frame_range), size, fmt,
                      alpha, mesh, samples, encoders, png_compression, exr_compression,
+                     sets=sets, video=(fps, codec, crf, preset, pix_fmt),
                      shard=parse_shard(shard, shards), overwrite=overwrite)
+    if job.video is not None and (jobs != 1 or dask_address):
+        raise click.UsageError("--jobs and --dask render frame files; for a video, render its "
+                               "frames with them, then 'monkey-render video FRAMEDIR OUT'")
     spec = ContextSpec(backend, device, require_gpu)
     mode = "none" if quiet else progress
     with _executor(spec, jobs, dask_address, chunk_size) as executor:
         if verbose:
             click.echo(f"{PROG}: {executor.describe()}; {job.encoder_threads} encoder "
                        "thread(s)", err=True)
-        summary = jobs_module.run_job(job, executor, make_progress(mode))
-    if mode in ("auto", "bar"):
+        run = jobs_module.run_video_job if job.video is not None else jobs_module.run_job
+        summary = run(job, executor, make_progress(mode))
+    if mode in ("auto", "bar") and job.video is not None:
+        done = "kept (already done)" if summary.rendered == 0 else f"wrote {summary.rendered} frames to"
+        click.echo(f"{done} {job.video_file}", err=True)
+    elif mode in ("auto", "bar"):
         kind = job.format.upper()
         if summary.rendered == 0 and summary.skipped:
             click.echo(f"all {summary.frames} {kind} frames in {outdir} are already done "
@@ -243,6 +297,34 @@ def verify(outdir):
                    f"missing or damaged (job {result.job[:12]})", err=True)
         sys.exit(1)
     click.echo(f"all {result.expected} frames verified (job {result.job[:12]})", err=True)
+
+
+@cli.command("video")
+@click.argument("framedir", type=click.Path(path_type=Path))
+@click.argument("output", type=click.Path(path_type=Path))
+@click.option("--alpha", is_flag=True, help="Keep alpha (mov and webm only).")
+@click.option("--fps", type=click.FloatRange(min=0, min_open=True, max=1000),
+              help="Frame rate (default: the scene's [timeline] fps, from the manifest).")
+@click.option("--codec", help="Video codec (default: as for render).")
+@click.option("--crf", type=int, help="Constant rate factor.")
+@click.option("--preset", help="x264/x265 speed preset.")
+@click.option("--pix-fmt", help="Pixel format of the video.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
+def video_command(framedir, output, alpha, fps, codec, crf, preset, pix_fmt, quiet):
+    """Encode the frames of FRAMEDIR (rendered by shards, --jobs or Dask) into OUTPUT (.mp4,
+    .webm, .mov or .gif), after verifying them against FRAMEDIR's manifest."""
+    from tqdm import tqdm
+
+    from monkey_render.assemble import assemble_video
+
+    fmt = _format_from_suffix(output)
+    if output.suffix.lower().lstrip(".") != fmt:
+        raise click.UsageError(f"OUTPUT {output}: name a .mp4, .webm, .mov or .gif file")
+    with tqdm(unit="frame", disable=True if quiet else None, file=sys.stderr, leave=False) as bar:
+        count = assemble_video(framedir, output, fmt, fps, codec, crf, preset, pix_fmt, alpha,
+                               on_frame=lambda _k: bar.update(1))
+    if not quiet:
+        click.echo(f"wrote {count} frames to {output}", err=True)
 
 
 @cli.command()

@@ -47,6 +47,10 @@ class WorkerError(MonkeyRenderError):
     reached): a runtime failure, exit status 1; a retry may help."""
 
 
+class IncompleteFramesError(BadInputError):
+    """A frame folder to make a video of has missing or damaged frames."""
+
+
 class JobMismatchError(BadInputError):
     """The output folder holds frames of another job (see ``--overwrite``)."""
 

@@ -70,6 +70,11 @@ class LocalExecutor:
                               job.encoder_threads, done)
         return {worker_id(): {"frames": count, "contexts": 1}}
 
+    def render_into(self, job, frames: FrameSet, sink, on_frame) -> None:
+        """Render ``frames`` in order into ``sink`` (a video): one encoder thread keeps the
+        order, while drawing still overlaps encoding."""
+        render_frames(self._renderer, sink, frames, lambda k: job.video_file, 1, on_frame)
+
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.release()

@@ -20,13 +20,14 @@ import msgspec
 from monkey_render.errors import ConfigError, JobMismatchError, Terminated
 from monkey_render.frame_loop import check_encoders, default_encoders
 from monkey_render.frame_spec import FrameSet, frames_from
-from monkey_render.identity import describe_difference, identity_hash, job_identity
+from monkey_render.identity import describe_difference, file_digest, identity_hash, job_identity
 from monkey_render.manifest import (FrameRecord, ManifestWriter, check_frame, manifest_name,
                                     read_manifests, remove_manifests)
 from monkey_render.mesh import load_mesh
 from monkey_render.output_dir import prepare_outdir, remove_stale_temporaries
 from monkey_render.progress import Progress
 from monkey_render.scene import Scene
+from monkey_render.video import VIDEO_FORMATS, VideoOptions
 from monkey_render.writers import (DEFAULT_EXR_COMPRESSION, DEFAULT_PNG_COMPRESSION, FORMATS,
                                    ExrWriter, PngWriter, writer_for)
 
@@ -55,12 +56,22 @@ class RenderJob:
     encoders: int | None = None
     shard: tuple[int, int] | None = None
     overwrite: bool = False
+    video: VideoOptions | None = None
+    video_file: Path | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.frames, int):
             object.__setattr__(self, "frames", frames_from(self.start, self.frames))
+        if self.video is not None:
+            if self.video_file is None or self.video.format != self.format:
+                raise ConfigError("a video job needs its video options and file")
+            if self.shard is not None:
+                raise ConfigError("--shard splits frame files; a video is one file: render its "
+                                  "frames in shards, then 'monkey-render video FRAMEDIR OUT'")
+            return
         if self.format not in FORMATS:
-            raise ConfigError(f"unknown format {self.format!r}: choose one of {', '.join(FORMATS)}")
+            raise ConfigError(f"unknown format {self.format!r}: choose one of "
+                              f"{', '.join(FORMATS + VIDEO_FORMATS)}")
         if self.encoders is not None:
             check_encoders(self.encoders)
         if self.shard is not None:
@@ -80,13 +91,21 @@ class RenderJob:
         return self.outdir / frame_name(k, self.format)
 
     def writer(self) -> PngWriter | ExrWriter:
-        """The frame writer for this job's format and options."""
+        """The frame writer for this job's format and options (for a video: its options,
+        whose ``pixels`` the renderer reads back)."""
+        if self.video is not None:
+            return self.video
         cam = self.scene.camera
         return writer_for(self.format, alpha=self.alpha, png_compression=self.png_compression,
                           exr_compression=self.exr_compression, near=cam.near, far=cam.far)
 
     @property
     def compression(self) -> str:
+        """What decides the bytes besides the pixels: the compression, or the video's codec
+        options."""
+        if self.video is not None:
+            v = self.video
+            return json.dumps([v.codec, v.pix_fmt, v.fps, list(v.options)])
         return str(self.writer().compression)
 
     def render_key(self) -> str:
@@ -202,12 +221,96 @@ def run_job(job: RenderJob, executor, progress: Progress | None = None) -> RunSu
     return summary
 
 
+def video_manifest(path: Path) -> Path:
+    """The manifest beside a video: ``solar.mp4.manifest.jsonl``."""
+    return path.with_name(path.name + ".manifest.jsonl")
+
+
+def _finished_video(job: RenderJob, digest: str) -> bool:
+    """Whether ``job.video_file`` is this job's finished video, as its manifest says."""
+    path = job.video_file
+    try:
+        lines = [json.loads(line) for line in video_manifest(path).read_text().splitlines()]
+        record = next(e for e in reversed(lines) if e.get("type") == "video")
+    except (OSError, ValueError, StopIteration):
+        return False
+    if record.get("job") != digest or not path.is_file():
+        return False
+    return path.stat().st_size == record.get("size") and file_digest(path) == record.get("sha256")
+
+
+def run_video_job(job: RenderJob, executor, progress: Progress | None = None) -> RunSummary:
+    """Render ``job``'s frames straight into its video file, in this process (the executor
+    must be a LocalExecutor). A finished video of the same job is kept, not made again."""
+    from monkey_render.video import VideoWriter
+
+    progress = progress if progress is not None else Progress()
+    validate_meshes(job.scene)
+    renderer = executor.prepare(job)
+    identity = job_identity(job.scene, job.format, job.alpha, job.compression, renderer)
+    digest = identity_hash(identity)
+    path = job.video_file
+    prepare_outdir(path.parent)
+    remove_stale_temporaries(path.parent)
+    summary = RunSummary(digest, len(job.indices))
+    manifest = video_manifest(path)
+    if _finished_video(job, digest) and not job.overwrite:
+        summary.skipped = summary.frames
+        progress.start(digest, summary.frames, [(k, path) for k in job.indices],
+                       output=str(path), renderer=renderer)
+        progress.end("ok", 0, summary.skipped, 0.0)
+        progress.close()
+        return summary
+    if path.exists() and not job.overwrite and not _same_job(manifest, digest):
+        raise JobMismatchError(f"{path}: exists and is not this job's video; use --overwrite "
+                               "to replace it")
+    progress.start(digest, summary.frames, [], output=str(path), renderer=renderer)
+    t0 = time.perf_counter()
+    status = "failed"
+    writer = VideoWriter(path, job.video, tuple(job.scene.output.size))
+    try:
+        def on_frame(k: int, _path: Path, _written, seconds: float) -> None:
+            summary.rendered += 1
+            progress.frame(k, path, seconds)
+
+        executor.render_into(job, job.indices, writer, on_frame)
+        size, sha = writer.close()
+        with open(manifest, "w", encoding="utf-8") as fh:
+            fh.write(json.dumps({"type": "job", "job": digest, "identity": identity,
+                                 "frames": job.frames.spec(), "shard": None}) + "\n")
+            fh.write(json.dumps({"type": "video", "job": digest, "file": path.name,
+                                 "frames": summary.rendered, "size": size, "sha256": sha}) + "\n")
+        status = "ok"
+    except (KeyboardInterrupt, Terminated):
+        status = "interrupted"
+        writer.abort()
+        raise
+    except BaseException:
+        writer.abort()
+        raise
+    finally:
+        summary.seconds = time.perf_counter() - t0
+        progress.end(status, summary.rendered, 0, summary.seconds)
+        progress.close()
+    return summary
+
+
+def _same_job(manifest: Path, digest: str) -> bool:
+    try:
+        return any(json.loads(line).get("job") == digest
+                   for line in manifest.read_text().splitlines())
+    except (OSError, ValueError):
+        return False
+
+
 def run(gl, job: RenderJob, progress: Progress | None = None) -> RunSummary:
-    """Render ``job`` in this process with context ``gl``."""
+    """Render ``job`` (frames or a video) in this process with context ``gl``."""
     from monkey_render.executors import LocalExecutor
 
     executor = LocalExecutor(gl)
     try:
+        if job.video is not None:
+            return run_video_job(job, executor, progress)
         return run_job(job, executor, progress)
     finally:
         executor.close()

@@ -122,6 +122,8 @@ class ExplodeParams(_Schema):
 
 
 class SceneObject(_Schema):
+    name: Optional[str] = None
+    """A name for ``--set objects.NAME.key=value`` (and for people reading the file)."""
     effect: Effect = "solar_system"
     mesh: str = "suzanne"
     """A packaged mesh name or a path relative to the scene file."""

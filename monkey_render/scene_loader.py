@@ -16,6 +16,7 @@ import msgspec
 from monkey_render import resources
 from monkey_render.errors import SceneError
 from monkey_render.mesh import PACKAGED_MESHES
+from monkey_render.overrides import apply_overrides
 from monkey_render.scene import EFFECTS, Scene
 from monkey_render.textures import PACKAGED_TEXTURES
 
@@ -72,14 +73,17 @@ def scene_source(spec: str) -> tuple[str, bytes, Path | None]:
     return path.name, data, path.resolve().parent
 
 
-def parse_scene(data: bytes, name: str = "scene.toml", base_dir: Path | None = None) -> Scene:
-    """Validate TOML ``data`` into a :class:`Scene`; relative paths resolve from ``base_dir``."""
+def parse_scene(data: bytes, name: str = "scene.toml", base_dir: Path | None = None,
+                overrides: tuple[str, ...] | list[str] = ()) -> Scene:
+    """Validate TOML ``data``, with ``--set`` ``overrides`` applied (see ``overrides``), into a
+    :class:`Scene`; relative paths resolve from ``base_dir``."""
     try:
         raw = tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError as exc:
         raise SceneError(f"{name}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{name}: invalid TOML: {exc}") from None
+    raw = apply_overrides(raw, overrides)
     try:
         scene = msgspec.convert(raw, Scene)
     except msgspec.ValidationError as exc:
@@ -88,10 +92,11 @@ def parse_scene(data: bytes, name: str = "scene.toml", base_dir: Path | None = N
     return _resolve_paths(scene, base_dir)
 
 
-def load_scene(spec: str) -> Scene:
-    """The scene called ``spec`` (a packaged NAME or a PATH), validated and with paths resolved."""
+def load_scene(spec: str, overrides: tuple[str, ...] | list[str] = ()) -> Scene:
+    """The scene called ``spec`` (a packaged NAME or a PATH) with ``--set`` ``overrides``,
+    validated and with paths resolved."""
     name, data, base_dir = scene_source(spec)
-    return parse_scene(data, name, base_dir)
+    return parse_scene(data, name, base_dir, overrides)
 
 
 def _resolve(value: str, packaged: frozenset[str], base_dir: Path | None) -> str:
