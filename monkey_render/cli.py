@@ -299,6 +299,52 @@ def verify(outdir):
     click.echo(f"all {result.expected} frames verified (job {result.job[:12]})", err=True)
 
 
+@cli.command(epilog="Exit status: 0 every job succeeded (or was already done); 1 a job failed; "
+                    "2 the batch file or one of its jobs is bad (nothing was rendered).")
+@click.argument("batch_file", metavar="BATCH.toml", type=click.Path(path_type=Path))
+@_context_options
+@click.option("--jobs", type=int, default=1, show_default=True,
+              help="Run this many jobs side by side in worker processes.")
+@click.option("--dask", "dask_address", envvar="MONKEY_RENDER_DASK", show_envvar=True,
+              metavar="ADDRESS", help="Run the jobs on a Dask cluster.")
+@click.option("--fail-fast", is_flag=True, help="Stop at the first job that fails.")
+@click.option("--dry-run", is_flag=True, help="List the expanded jobs; render nothing.")
+@click.option("-q", "--quiet", is_flag=True, help="Only the summary table.")
+def batch(batch_file, backend, device, require_gpu, jobs, dask_address, fail_fast, dry_run, quiet):
+    """Run every job and sweep of BATCH.toml ([defaults], [[jobs]], [[sweeps]]; see
+    docs/batch.md). Re-running a batch skips the jobs already done."""
+    from monkey_render.batch import load_batch, run_batch
+    from monkey_render.gl_context import ContextSpec
+
+    loaded = load_batch(batch_file)
+    if dry_run:
+        for item in loaded.jobs:
+            job = item.job
+            frames = job.frames.spec()
+            sets = ", ".join(f"{k}={v}" for k, v in item.settings.get("set", {}).items())
+            click.echo(f"{item.index:4d}  {item.name:20s} {str(item.output):40s} "
+                       f"{job.format:5s} frames {frames}" + (f"  set {sets}" if sets else ""))
+        click.echo(f"{len(loaded.jobs)} jobs", err=True)
+        return
+
+    def done(item) -> None:
+        if not quiet:
+            tail = f": {item.message}" if item.message else ""
+            click.echo(f"{PROG}: {item.name}: {item.status} ({item.seconds:.1f} s){tail}", err=True)
+
+    ok = run_batch(loaded, ContextSpec(backend, device, require_gpu), jobs, dask_address,
+                   fail_fast, on_done=done)
+    click.echo(f"{'job':20s} {'output':40s} {'frames':>7s} {'seconds':>8s}  status")
+    for item in loaded.jobs:
+        frames = len(item.job.indices)
+        click.echo(f"{item.name:20s} {str(item.output):40s} {frames:7d} {item.seconds:8.1f}  "
+                   f"{item.status}" + (f": {item.message}" if item.message else ""))
+    failed = sum(item.status not in ("ok", "done before") for item in loaded.jobs)
+    click.echo(f"{len(loaded.jobs) - failed} of {len(loaded.jobs)} jobs succeeded", err=True)
+    if not ok:
+        sys.exit(1)
+
+
 @cli.command("video")
 @click.argument("framedir", type=click.Path(path_type=Path))
 @click.argument("output", type=click.Path(path_type=Path))

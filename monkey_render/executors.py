@@ -186,6 +186,13 @@ class DaskExecutor(_ChunkedExecutor):
     def describe(self) -> str:
         return f"Dask scheduler {self._address}, {self.workers} single-thread workers"
 
+    def submit(self, fn, *args):
+        """A task of its own (a whole batch job): not pure, so never shared with another."""
+        return self._client.submit(fn, *args, pure=False)
+
+    def as_completed(self, futures):
+        return self._distributed.as_completed(futures, loop=self._client.loop)
+
     def prepare(self, job) -> str:
         """Make every worker's context and renderer (checking the limits there) and return
         their GL renderer string; workers that disagree would write different bytes."""

@@ -114,3 +114,10 @@ def ignore_interrupts() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def run_whole_job(job, spec: ContextSpec):
+    """A batch job, whole, in this worker with its kept context: frames or a video."""
+    from monkey_render.job import run
+
+    return run(_context(spec), job)
