@@ -191,8 +191,9 @@ def _size(value) -> tuple[int, int] | None:
     return int(m.group(1)), int(m.group(2))
 
 
-def build_job(settings: dict, base: Path, index: int):
-    """The RenderJob of one expanded job's settings."""
+def build_job(settings: dict, base: Path, index: int, scene=None):
+    """The RenderJob of one expanded job's settings (``scene``: a Scene object to use instead
+    of the ``scene`` setting, for the Python API)."""
     from monkey_render import job as jobs
     from monkey_render.frame_spec import frames_from, parse_frame_spec
     from monkey_render.scene_loader import load_scene
@@ -207,7 +208,9 @@ def build_job(settings: dict, base: Path, index: int):
     if ("/" in scene_spec or scene_spec.endswith(".toml")) and not Path(scene_spec).is_absolute():
         scene_spec = str(base / scene_spec)
     overrides = [f"{k}={_toml(v)}" for k, v in settings.get("set", {}).items()]
-    scene = jobs.apply_overrides(load_scene(scene_spec, overrides), size=_size(settings.get("size")),
+    if scene is None:
+        scene = load_scene(scene_spec, overrides)
+    scene = jobs.apply_overrides(scene, size=_size(settings.get("size")),
                                  mesh=settings.get("mesh"), samples=settings.get("samples"))
     if "range" in settings:
         if "frames" in settings or "start" in settings:
@@ -229,7 +232,9 @@ def build_job(settings: dict, base: Path, index: int):
         output = output.parent
     job = jobs.RenderJob(scene=scene, outdir=output, frames=frames, format=fmt, alpha=alpha,
                          png_compression=settings.get("png_compression", "fast"),
-                         exr_compression=str(settings.get("exr_compression", "zip")), **more)
+                         exr_compression=str(settings.get("exr_compression", "zip")),
+                         encoders=settings.get("encoders"),
+                         overwrite=bool(settings.get("overwrite", False)), **more)
     jobs.validate_meshes(scene)
     return job
 

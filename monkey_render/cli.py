@@ -345,6 +345,21 @@ def batch(batch_file, backend, device, require_gpu, jobs, dask_address, fail_fas
         sys.exit(1)
 
 
+@cli.command("contact-sheet")
+@click.argument("framedir", type=click.Path(path_type=Path))
+@click.argument("sheet", type=click.Path(path_type=Path))
+@click.option("--every", type=int, metavar="N", help="Every N-th frame (default: at most 24 frames).")
+@click.option("--columns", type=int, default=6, show_default=True)
+@click.option("--width", "thumb_width", type=int, default=240, show_default=True,
+              help="Width of each frame in the sheet, in pixels.")
+def contact_sheet_command(framedir, sheet, every, columns, thumb_width):
+    """A PNG grid of every N-th frame of FRAMEDIR, each labelled with its frame number."""
+    from monkey_render.contact_sheet import contact_sheet
+
+    shown = contact_sheet(framedir, sheet, every, columns, thumb_width)
+    click.echo(f"wrote {sheet}: {shown} frames", err=True)
+
+
 @cli.command("video")
 @click.argument("framedir", type=click.Path(path_type=Path))
 @click.argument("output", type=click.Path(path_type=Path))

@@ -181,3 +181,24 @@ def test_bad_set_values_give_the_schema_key_path(tmp_path, setting, words):
     line, = proc.stderr.strip().splitlines()
     assert words in line
     assert not (tmp_path / "out").exists()
+
+
+def test_contact_sheet_shows_every_nth_frame_labelled(tmp_path):
+    frames = tmp_path / "f"
+    assert run_cli("--scene", "solar_system", "--size", "160x120", "--frames", "30", "-q",
+                   str(frames)).returncode == 0
+    sheet = tmp_path / "sheet.png"
+    proc = run_cli("contact-sheet", str(frames), str(sheet), "--every", "5", "--columns", "3",
+                   "--width", "80")
+    assert proc.returncode == 0, proc.stderr
+    assert "6 frames" in proc.stderr
+    img = np.asarray(Image.open(sheet).convert("RGB")).astype(int)
+    assert img.shape == (2 * (60 + 18), 3 * 80, 3)  # 6 thumbnails, 3 columns, labels below
+    first = np.asarray(Image.open(frames / "frame_0000.png").resize((80, 60), Image.Resampling.BOX))
+    later = np.asarray(Image.open(frames / "frame_0025.png").resize((80, 60), Image.Resampling.BOX))
+    assert np.abs(img[0:60, 0:80] - first).max() <= 1
+    assert np.abs(img[78:138, 160:240] - later).max() <= 1   # frame 25: row 2, column 3
+    label = img[60:78, 0:80]
+    assert (label > 200).any()  # the frame number is written under each frame
+    bad = run_cli("contact-sheet", str(tmp_path / "nothing"), str(sheet))
+    assert bad.returncode == 2 and "not a folder of frames" in bad.stderr
