@@ -6,7 +6,8 @@ a test; docs/video.md holds its table).
 Renders the reference configuration's frames once (8-bit RGB), then encodes the same frames
 with each library: H.264 (libx264, yuv420p, CRF 18) into MP4 and VP9 into WebM. imageio-ffmpeg
 runs a bundled ffmpeg binary and pipes raw frames to it; PyAV calls FFmpeg's libraries
-in-process. Reports frames/s and file size.
+in-process (with the codec's frame threads on, as monkey-render runs it). Reports frames/s
+and file size.
 """
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ def pyav(frames, path, codec, options, fps=30):
         stream = container.add_stream(codec, rate=fps, options=options)
         h, w = frames[0].shape[:2]
         stream.width, stream.height, stream.pix_fmt = w, h, "yuv420p"
+        stream.thread_type = "AUTO"  # as monkey-render does: the codec's own threads
         for img in frames:
             for packet in stream.encode(av.VideoFrame.from_ndarray(img, format="rgb24")):
                 container.mux(packet)

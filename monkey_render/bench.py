@@ -86,10 +86,33 @@ def _render_only(renderer: Renderer, buffers, indices) -> float:
     return len(indices) / (time.perf_counter() - t0)
 
 
+class _VideoStages:
+    """A video as the bench's stages: convert is a flipped view, encode appends the frame to
+    the video (PyAV converts to YUV and encodes in that call), store does nothing."""
+
+    def __init__(self, path: Path, job: RenderJob):
+        from monkey_render.video import VideoWriter
+
+        self.suffix = job.format
+        self.video = VideoWriter(path, job.video, tuple(job.scene.output.size))
+
+    def convert(self, buffers):
+        return buffers.color[::-1]
+
+    def encode(self, image):
+        self.video.add(image)
+
+    def store(self, encoded, path) -> None:
+        pass
+
+
 def run_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int = 10) -> BenchResult:
     """Benchmark ``job`` (its scene, size, format, samples, compression and encoders; its
-    outdir is ignored: frames go to a temporary folder, removed afterwards)."""
+    outdir is ignored: frames go to a temporary folder, removed afterwards). For a video
+    job, end-to-end is the frames encoded into one video file, with one encoder thread."""
     validate_meshes(job.scene)
+    if job.video is not None:
+        return _run_video_bench(gl, job, scene_name, warmup)
     writer = job.writer()
     compression = str(writer.compression)
     result = BenchResult(scene=scene_name, size=tuple(job.scene.output.size), format=job.format,
@@ -115,28 +138,64 @@ def run_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int = 10) 
         after = _render_only(renderer, buffers, indices)
         result.render_only_fps = (before + after) / 2
 
-        stages = dict(draw=0.0, readback=0.0, convert=0.0, encode=0.0, write=0.0)
         serial = Path(tmp) / "serial"
         serial.mkdir()
-        for k in indices:
-            t0 = time.perf_counter()
-            renderer.draw(k)
-            gl.finish()
-            t1 = time.perf_counter()
-            renderer.read_into(buffers)
-            t2 = time.perf_counter()
-            converted = writer.convert(buffers)
-            t3 = time.perf_counter()
-            encoded = writer.encode(converted)
-            t4 = time.perf_counter()
-            writer.store(encoded, serial / f"frame_{k:06d}.{writer.suffix}")
-            t5 = time.perf_counter()
-            for name, dt in zip(stages, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
-                stages[name] += dt
+        _stages(gl, renderer, buffers, writer, indices, serial, result)
+    return result
+
+
+def _run_video_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int) -> BenchResult:
+    v = job.video
+    result = BenchResult(scene=scene_name, size=tuple(job.scene.output.size), format=job.format,
+                         samples=job.scene.output.samples,
+                         compression=f"{v.codec} {v.pix_fmt}" + (f" crf {v.crf}" if v.crf is not None else "")
+                         + (f" {v.preset}" if v.preset else ""),
+                         encoders=1, frames=len(job.indices), warmup=warmup,
+                         environment=environment(gl))
+    indices = job.indices
+    with Renderer(gl, job.scene, v.pixels) as renderer, \
+            tempfile.TemporaryDirectory(prefix="monkey-render-bench-") as tmp:
+        buffers = v.pixels.allocate(renderer.size)
+        _render_only(renderer, buffers, range(warmup))
+        before = _render_only(renderer, buffers, indices)
+        from monkey_render.video import VideoWriter
+
+        path = Path(tmp) / f"e2e.{job.format}"
+        t0 = time.perf_counter()
+        video = VideoWriter(path, v, tuple(job.scene.output.size))
+        written = render_frames(renderer, video, indices, lambda k: path, 1)
+        size, _ = video.close()
+        result.end_to_end_fps = written / (time.perf_counter() - t0)
+        result.bytes_per_frame = size / written
+        after = _render_only(renderer, buffers, indices)
+        result.render_only_fps = (before + after) / 2
+        stages = _VideoStages(Path(tmp) / f"serial.{job.format}", job)
+        _stages(gl, renderer, buffers, stages, indices, Path(tmp), result)
+        stages.video.abort()
+    return result
+
+
+def _stages(gl, renderer, buffers, writer, indices, folder: Path, result: BenchResult) -> None:
+    """The serial pass: each stage of each frame timed on its own, into ``result``."""
+    stages = dict(draw=0.0, readback=0.0, convert=0.0, encode=0.0, write=0.0)
+    for k in indices:
+        t0 = time.perf_counter()
+        renderer.draw(k)
+        gl.finish()
+        t1 = time.perf_counter()
+        renderer.read_into(buffers)
+        t2 = time.perf_counter()
+        converted = writer.convert(buffers)
+        t3 = time.perf_counter()
+        encoded = writer.encode(converted)
+        t4 = time.perf_counter()
+        writer.store(encoded, folder / f"frame_{k:06d}.{writer.suffix}")
+        t5 = time.perf_counter()
+        for name, dt in zip(stages, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
+            stages[name] += dt
     n = len(indices)
     result.draw_ms, result.readback_ms, result.convert_ms, result.encode_ms, result.write_ms = (
         1000 * stages[name] / n for name in stages)
-    return result
 
 
 def format_result(r: BenchResult) -> str:
@@ -153,7 +212,9 @@ def format_result(r: BenchResult) -> str:
         f"  read back  {r.readback_ms:8.2f} ms",
         f"  convert    {r.convert_ms:8.2f} ms",
         f"  encode     {r.encode_ms:8.2f} ms" + ("   (OpenEXR compresses while writing: see write)"
-                                                  if r.format == "exr" else ""),
+                                                  if r.format == "exr" else
+                                                  "   (to YUV and the codec, muxed)"
+                                                  if r.format in ("mp4", "webm", "mov", "gif") else ""),
         f"  write      {r.write_ms:8.2f} ms   ({r.bytes_per_frame / 1024:.0f} KiB per frame)",
         f"render-only  {r.render_only_fps:8.1f} frames/s  (draw + read back)",
         f"end-to-end   {r.end_to_end_fps:8.1f} frames/s  (pipelined, files written)",

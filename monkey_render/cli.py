@@ -396,9 +396,11 @@ def video_command(framedir, output, alpha, fps, codec, crf, preset, pix_fmt, qui
 @click.option("--warmup", type=click.IntRange(min=0), default=10, show_default=True,
               help="Frames drawn before measuring.")
 @_frame_options
+@_video_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def bench(scene, frames, warmup, size, fmt, alpha, mesh, samples, encoders, png_compression,
-          exr_compression, backend, device, require_gpu, as_json):
+          exr_compression, backend, device, require_gpu, fps, codec, crf, preset, pix_fmt, sets,
+          as_json):
     """Measure draw, read-back, convert, encode and write per frame, and the render-only and
     end-to-end throughputs (a benchmark: run it on a quiet machine)."""
     import json
@@ -408,8 +410,11 @@ def bench(scene, frames, warmup, size, fmt, alpha, mesh, samples, encoders, png_
 
     from monkey_render.frame_spec import frames_from
 
-    job = _build_job(scene, Path("."), frames_from(0, frames), size, fmt, alpha, mesh, samples,
-                     encoders, png_compression, exr_compression)
+    fmt = (fmt or "png").lower()
+    output = Path(f"bench.{fmt}") if fmt in VIDEO_FORMATS else Path(".")
+    job = _build_job(scene, output, frames_from(0, frames), size, fmt, alpha, mesh, samples,
+                     encoders, png_compression, exr_compression, sets=sets,
+                     video=(fps, codec, crf, preset, pix_fmt))
     with create_context(backend, device, require_gpu=require_gpu) as gl:
         result = run_bench(gl, job, scene, warmup=warmup)
     click.echo(json.dumps(result.as_dict()) if as_json else format_result(result))

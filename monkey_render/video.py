@@ -36,7 +36,7 @@ DEFAULTS = {
     # "veryfast" keeps pace with the renderer (docs/video.md); --preset for smaller files.
     "mp4": Codec("libx264", "yuv420p", None, 18, (("preset", "veryfast"),)),
     "webm": Codec("libvpx-vp9", "yuv420p", "yuva420p", 32,
-                  (("b:v", "0"), ("deadline", "good"), ("cpu-used", "5"), ("row-mt", "1"))),
+                  (("b:v", "0"), ("deadline", "realtime"), ("cpu-used", "8"), ("row-mt", "1"))),
     # ProRes 422 HQ, or 4444 (with alpha, 10-bit) when --alpha is given.
     "mov": Codec("prores_ks", "yuv422p10le", "yuva444p10le", None, (("profile", "3"),)),
     "gif": Codec("gif", "pal8", None, None),

@@ -114,3 +114,20 @@ name = ["a", "b", "c"]
     fast = run_cli("batch", str(batch), "--fail-fast")
     assert fast.returncode == 1
     assert fast.stdout.strip().splitlines()[-1].split()[-1] == "failed" or "failed" in fast.stdout
+
+
+def test_the_documented_batch_expands_as_described(tmp_path):
+    import re
+
+    from conftest import REPO
+
+    text = re.search(r"```toml\n(.*?)```", (REPO / "docs" / "batch.md").read_text(), re.S).group(1)
+    batch = tmp_path / "sweep.toml"
+    batch.write_text(text)
+    proc = run_cli("batch", str(batch), "--dry-run")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.strip().splitlines()
+    assert len(lines) == 1 + 8 + 3
+    assert "out/wide.mp4" in lines[0] and "camera.fov_y_deg=80" in lines[0]
+    assert [line.split()[1] for line in lines[-3:]] == ["near", "mid", "far"]
+    assert "camera.position=[0.0, 0.0, -9.0]" in lines[-1]
