@@ -114,11 +114,7 @@ def run_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int = 10) 
     if job.video is not None:
         return _run_video_bench(gl, job, scene_name, warmup)
     writer = job.writer()
-    compression = str(writer.compression)
-    result = BenchResult(scene=scene_name, size=tuple(job.scene.output.size), format=job.format,
-                         samples=job.scene.output.samples, compression=compression,
-                         encoders=job.encoder_threads, frames=len(job.indices), warmup=warmup,
-                         environment=environment(gl))
+    result = _result(gl, job, scene_name, str(writer.compression), job.encoder_threads, warmup)
     indices = job.indices
     with Renderer(gl, job.scene, writer.pixels) as renderer, \
             tempfile.TemporaryDirectory(prefix="monkey-render-bench-") as tmp:
@@ -144,14 +140,19 @@ def run_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int = 10) 
     return result
 
 
+def _result(gl, job: RenderJob, scene_name: str, compression: str, encoders: int,
+            warmup: int) -> BenchResult:
+    return BenchResult(scene=scene_name, size=tuple(job.scene.output.size), format=job.format,
+                       samples=job.scene.output.samples, compression=compression,
+                       encoders=encoders, frames=len(job.indices), warmup=warmup,
+                       environment=environment(gl))
+
+
 def _run_video_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int) -> BenchResult:
     v = job.video
-    result = BenchResult(scene=scene_name, size=tuple(job.scene.output.size), format=job.format,
-                         samples=job.scene.output.samples,
-                         compression=f"{v.codec} {v.pix_fmt}" + (f" crf {v.crf}" if v.crf is not None else "")
-                         + (f" {v.preset}" if v.preset else ""),
-                         encoders=1, frames=len(job.indices), warmup=warmup,
-                         environment=environment(gl))
+    codec = (f"{v.codec} {v.pix_fmt}" + (f" crf {v.crf}" if v.crf is not None else "")
+             + (f" {v.preset}" if v.preset else ""))
+    result = _result(gl, job, scene_name, codec, 1, warmup)
     indices = job.indices
     with Renderer(gl, job.scene, v.pixels) as renderer, \
             tempfile.TemporaryDirectory(prefix="monkey-render-bench-") as tmp:

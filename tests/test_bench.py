@@ -48,3 +48,14 @@ def test_bench_bad_input_is_one_line(tmp_path):
     proc = run_cli("bench", "--frames", "0", cwd=tmp_path)
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == ["monkey-render: error: frames 0: must be at least 1"]
+
+
+def test_bench_measures_video_encoding_too(tmp_path):
+    proc = run_cli("bench", "--format", "mp4", "--preset", "ultrafast", "--frames", "5",
+                   "--warmup", "1", "--size", "64x48", "--json", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(proc.stdout)
+    assert result["format"] == "mp4" and result["encoders"] == 1
+    assert result["compression"] == "libx264 yuv420p crf 18 ultrafast"
+    assert result["encode_ms"] > 0 and result["end_to_end_fps"] > 0 and result["bytes_per_frame"] > 0
+    assert list(tmp_path.iterdir()) == []
