@@ -29,7 +29,7 @@ from monkey_render.progress import Progress
 from monkey_render.scene import Scene
 from monkey_render.video import VIDEO_FORMATS, VideoOptions
 from monkey_render.writers import (DEFAULT_EXR_COMPRESSION, DEFAULT_PNG_COMPRESSION, FORMATS,
-                                   ExrWriter, PngWriter, writer_for)
+                                   ExrWriter, PngWriter, atomic_write, writer_for)
 
 
 def frame_name(k: int, suffix: str) -> str:
@@ -274,12 +274,16 @@ def run_video_job(job: RenderJob, executor, progress: Progress | None = None) ->
             progress.frame(k, path, seconds)
 
         executor.render_into(job, job.indices, writer, on_frame)
-        size, sha = writer.close()
-        with open(manifest, "w", encoding="utf-8") as fh:
-            fh.write(json.dumps({"type": "job", "job": digest, "identity": identity,
-                                 "frames": job.frames.spec(), "shard": None}) + "\n")
-            fh.write(json.dumps({"type": "video", "job": digest, "file": path.name,
-                                 "frames": summary.rendered, "size": size, "sha256": sha}) + "\n")
+        size, sha = writer.finish()
+        # The manifest first, then the video: a kill in between leaves a manifest of a video
+        # that is not there, which the next run simply makes again.
+        lines = [{"type": "job", "job": digest, "identity": identity,
+                  "frames": job.frames.spec(), "shard": None},
+                 {"type": "video", "job": digest, "file": path.name,
+                  "frames": summary.rendered, "size": size, "sha256": sha}]
+        text = "".join(json.dumps(line) + "\n" for line in lines)
+        atomic_write(manifest, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+        writer.commit()
         status = "ok"
     except (KeyboardInterrupt, Terminated):
         status = "interrupted"

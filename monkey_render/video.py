@@ -158,20 +158,32 @@ class VideoWriter:
         """The frame loop's writer call: one read-back frame, appended in order."""
         self.add(buffers.color[::-1])
 
-    def close(self):
-        """Flush the encoder, close the file and rename it into place; returns (size, sha256)."""
+    def finish(self) -> tuple[int, str]:
+        """Flush the encoder and close the (still temporary) file; returns (size, sha256)."""
         import av
 
         try:
             for packet in self._stream.encode():
                 self._container.mux(packet)
             self._container.close()
-            size, digest = self._tmp.stat().st_size, file_digest(self._tmp)
-            commit(self._tmp, self.path)
+            return self._tmp.stat().st_size, file_digest(self._tmp)
         except (OSError, av.FFmpegError) as exc:
             discard(self._tmp)
             raise FrameWriteError(f"{self.path}: cannot finish the video: {exc}") from None
-        return size, digest
+
+    def commit(self) -> None:
+        """Rename the finished video into place."""
+        try:
+            commit(self._tmp, self.path)
+        except OSError as exc:
+            discard(self._tmp)
+            raise FrameWriteError(f"{self.path}: cannot finish the video: {exc.strerror}") from None
+
+    def close(self) -> tuple[int, str]:
+        """:meth:`finish` and :meth:`commit`; returns (size, sha256)."""
+        written = self.finish()
+        self.commit()
+        return written
 
     def abort(self) -> None:
         """Drop the unfinished video (an error or an interruption): nothing at the final name."""

@@ -46,3 +46,10 @@ def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None) -> sub
         cwd = Path(tempfile.gettempdir())
     return subprocess.run([sys.executable, "-m", "monkey_render", *args], cwd=cwd, env=full_env,
                           capture_output=True, text=True, timeout=600)
+
+
+def start_cli(*args: str, cwd: Path | None = None, **popen) -> subprocess.Popen:
+    """Start ``python -m monkey_render ARGS`` in the background, outside the checkout unless
+    ``cwd`` is given (as :func:`run_cli`)."""
+    return subprocess.Popen([sys.executable, "-m", "monkey_render", *args],
+                            cwd=cwd if cwd is not None else Path(tempfile.gettempdir()), **popen)

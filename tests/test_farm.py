@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import run_cli
+from conftest import run_cli, start_cli
 
 SMALL = ("--scene", "solar_system", "--size", "160x120")
 
@@ -43,16 +43,12 @@ def reference(tmp_path_factory) -> dict[str, bytes]:
     return frames_of(out)
 
 
-def _cli(*args: str) -> list[str]:
-    return [sys.executable, "-m", "monkey_render", *args]
-
-
 def test_kill_9_mid_run_then_a_rerun_renders_only_what_is_missing(tmp_path):
     args = ("--scene", "solar_system", "--size", "320x240", "--frames", "400")
     full = run_cli(*args, "-q", str(tmp_path / "full"))
     assert full.returncode == 0, full.stderr
     out = tmp_path / "out"
-    proc = subprocess.Popen(_cli(*args, "-q", str(out)), stderr=subprocess.DEVNULL)
+    proc = start_cli(*args, "-q", str(out), stderr=subprocess.DEVNULL)
     while len(list(out.glob("frame_*"))) < 40:
         assert proc.poll() is None, "the run ended before it could be killed"
         time.sleep(0.005)
@@ -194,8 +190,8 @@ def test_verify_needs_a_manifest(tmp_path):
 
 def test_three_concurrent_shards_cover_the_frames_once_byte_identical(tmp_path, reference):
     out = tmp_path / "out"
-    procs = [subprocess.Popen(_cli(*SMALL, "--frames", "60", "--shard", f"{i}/3", "--progress",
-                                   "json", str(out)), stderr=subprocess.PIPE, text=True)
+    procs = [start_cli(*SMALL, "--frames", "60", "--shard", f"{i}/3", "--progress", "json",
+                       str(out), stderr=subprocess.PIPE, text=True)
              for i in range(3)]
     logs = [p.communicate(timeout=300)[1] for p in procs]
     assert [p.returncode for p in procs] == [0, 0, 0], logs
@@ -256,7 +252,7 @@ class Cluster:
         exe = Path(sys.executable).parent / args[0]
         log = open(self.tmp / f"{args[1]}-{len(self.procs)}.log", "w")
         proc = subprocess.Popen([str(exe), *args[1:]], stdout=log, stderr=subprocess.STDOUT,
-                                start_new_session=True)
+                                cwd=self.tmp, start_new_session=True)
         self.procs.append(proc)
         return proc
 
@@ -319,9 +315,8 @@ def test_a_worker_killed_mid_run_still_ends_in_a_complete_verified_folder(tmp_pa
     assert serial.returncode == 0
     pids = cluster.wait_for_workers(2)
     out = tmp_path / "o"
-    proc = subprocess.Popen(_cli(*args, "--dask", cluster.address, "--chunk-size", "5",
-                                 "--progress", "json", str(out)),
-                            stderr=subprocess.PIPE, text=True)
+    proc = start_cli(*args, "--dask", cluster.address, "--chunk-size", "5", "--progress", "json",
+                     str(out), stderr=subprocess.PIPE, text=True)
     while len(list(out.glob("frame_*"))) < 20:
         assert proc.poll() is None, "the run ended before a worker could be killed"
         time.sleep(0.01)
@@ -376,7 +371,7 @@ def test_sigterm_stops_a_multi_process_run_cleanly_and_the_rerun_completes(tmp_p
     args = ("--scene", "solar_system", "--size", "320x240", "--frames", "1500", "--jobs", "2",
             "--chunk-size", "10")
     out = tmp_path / "o"
-    proc = subprocess.Popen(_cli(*args, "-q", str(out)), stderr=subprocess.PIPE, text=True)
+    proc = start_cli(*args, "-q", str(out), stderr=subprocess.PIPE, text=True)
     while len(list(out.glob("frame_*"))) < 30:
         assert proc.poll() is None, "the run ended before it could be stopped"
         time.sleep(0.01)

@@ -4,14 +4,13 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import run_cli
+from conftest import run_cli, start_cli
 
 REF = ("--scene", "solar_system", "--size", "320x240")
 MIN_PSNR = 30.0  # dB against the PNG frames: 4:2:0 chroma and the planets' speckles cost most
@@ -96,8 +95,7 @@ def test_odd_sizes_are_padded_to_even(tmp_path):
 
 def test_an_interrupted_video_leaves_nothing_at_the_final_name(tmp_path):
     out = tmp_path / "long.mp4"
-    proc = subprocess.Popen([sys.executable, "-m", "monkey_render", *REF, "--frames", "5000",
-                             "-q", str(out)], stderr=subprocess.PIPE, text=True)
+    proc = start_cli(*REF, "--frames", "5000", "-q", str(out), stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not list(tmp_path.glob(".long.mp4.*.part")):
         assert proc.poll() is None and time.monotonic() < deadline
