@@ -178,8 +178,15 @@ def cli():
     """Headless renderer of the Monkey Solar System: PNG/EXR frames with no display or GPU."""
 
 
+def _output(ctx, param, value: str) -> Path:
+    if not value.strip():
+        raise click.BadParameter("is empty: name a folder for frames or a video file",
+                                 param_hint="OUTPUT")
+    return Path(value)
+
+
 @cli.command(epilog=EXIT_CODES)
-@click.argument("outdir", metavar="OUTPUT", type=click.Path(path_type=Path))
+@click.argument("outdir", metavar="OUTPUT", callback=_output)
 @click.option("--scene", default=DEFAULT_SCENE, show_default=True, metavar="NAME|PATH",
               help="A packaged scene name or a scene TOML file.")
 @click.option("--frames", type=int, default=120, show_default=True, help="How many frames.")

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from monkey_render.errors import ImageError
+from monkey_render.input_files import check_regular_file
 
 
 @contextlib.contextmanager
@@ -35,6 +36,10 @@ def _c_stderr_silenced():
         os.close(saved)
 
 
+MAX_IMAGE_PIXELS = 8192 * 8192
+"""Larger images (a small PNG may declare 50000x50000 pixels) are refused before decoding."""
+
+
 def read_image(path: Path) -> np.ndarray:
     """Pixels of ``path`` as (h, w, c) float32: 8/16-bit files scaled to [0, 1], float files
     as stored (linear, unclamped)."""
@@ -45,10 +50,7 @@ def read_image_with_channels(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
     """(pixels, channel names) of ``path``; pixels as in :func:`read_image`."""
     import OpenImageIO as oiio
 
-    if not path.exists():
-        raise ImageError(f"{path}: image file not found")
-    if path.is_dir():
-        raise ImageError(f"{path}: is a folder, not an image file")
+    check_regular_file(path, "image file", ImageError)
     with _c_stderr_silenced():
         inp = oiio.ImageInput.open(str(path))
         if inp is None:
@@ -56,6 +58,9 @@ def read_image_with_channels(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
             raise ImageError(f"{path}: cannot read image: {reason}")
         try:
             spec = inp.spec()
+            if spec.width * spec.height > MAX_IMAGE_PIXELS:
+                raise ImageError(f"{path}: the image declares {spec.width}x{spec.height} pixels, "
+                                 f"more than the {MAX_IMAGE_PIXELS} allowed")
             pixels = inp.read_image(0, 0, 0, spec.nchannels, "float")
             if pixels is None:
                 reason = " ".join(inp.geterror().split()) or "read failed"

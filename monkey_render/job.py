@@ -27,6 +27,7 @@ from monkey_render.mesh import load_mesh
 from monkey_render.output_dir import prepare_outdir, remove_stale_temporaries
 from monkey_render.progress import Progress
 from monkey_render.scene import Scene
+from monkey_render.transforms import check_frames
 from monkey_render.video import VIDEO_FORMATS, VideoOptions
 from monkey_render.writers import (DEFAULT_EXR_COMPRESSION, DEFAULT_PNG_COMPRESSION, FORMATS,
                                    ExrWriter, PngWriter, atomic_write, writer_for)
@@ -159,6 +160,13 @@ def validate_meshes(scene: Scene) -> None:
         load_mesh(obj.mesh)
 
 
+def validate_job(job: RenderJob) -> None:
+    """What can be checked without GL: meshes, and numbers that overflow at some frame."""
+    validate_meshes(job.scene)
+    if len(job.indices):
+        check_frames(job.scene, min(r[0] for r in job.indices.ranges), job.indices.last)
+
+
 def plan_run(job: RenderJob, renderer: str) -> Plan:
     """Prepare the output folder and decide what to render (see the module docstring)."""
     identity = job_identity(job.scene, job.format, job.alpha, job.compression, renderer)
@@ -189,7 +197,7 @@ def plan_run(job: RenderJob, renderer: str) -> Plan:
 def run_job(job: RenderJob, executor, progress: Progress | None = None) -> RunSummary:
     """Render ``job`` with ``executor`` (``executors``), resuming from the folder's manifests."""
     progress = progress if progress is not None else Progress()
-    validate_meshes(job.scene)
+    validate_job(job)
     renderer = executor.prepare(job)
     plan = plan_run(job, renderer)
     summary = RunSummary(plan.job, len(job.indices), skipped=len(plan.skipped))
@@ -245,7 +253,7 @@ def run_video_job(job: RenderJob, executor, progress: Progress | None = None) ->
     from monkey_render.video import VideoWriter
 
     progress = progress if progress is not None else Progress()
-    validate_meshes(job.scene)
+    validate_job(job)
     renderer = executor.prepare(job)
     identity = job_identity(job.scene, job.format, job.alpha, job.compression, renderer)
     digest = identity_hash(identity)

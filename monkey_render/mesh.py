@@ -14,8 +14,10 @@ import numpy as np
 
 from monkey_render import resources
 from monkey_render.errors import MeshError
+from monkey_render.input_files import check_regular_file
 
 PACKAGED_MESHES = frozenset({"suzanne"})
+MAX_MESH_BYTES = 1 << 30
 MESH_SUFFIXES = (".obj", ".gltf", ".glb", ".ply", ".stl", ".off")
 
 # trimesh logs recoverable problems (with tracebacks) through logging; the CLI reports its own.
@@ -67,6 +69,34 @@ def spherical_uvs(positions: np.ndarray) -> np.ndarray:
     return np.stack([u, v], axis=1).astype("f4")
 
 
+def _check_binary_stl(path: Path, size: int) -> None:
+    """A binary STL (not ``solid ...`` text) holds 84 + 50 x its triangle count bytes: say that
+    a short one is truncated (trimesh would try to read it as text instead)."""
+    with open(path, "rb") as fh:
+        head = fh.read(84)
+    if head[:5].lower() == b"solid" and b"\n" in open(path, "rb").read(512):
+        return  # text STL
+    if len(head) < 84:
+        raise MeshError(f"{path}: the binary STL is truncated: {size} bytes, less than its "
+                        "84-byte header")
+    count = int.from_bytes(head[80:84], "little")
+    if size < 84 + 50 * count:
+        raise MeshError(f"{path}: the binary STL is truncated: {count} triangles need "
+                        f"{84 + 50 * count} bytes, the file has {size}")
+
+
+def _check_obj_indices(path: Path) -> None:
+    """OBJ counts vertices from 1 (negative indices count back from the last): a face index
+    of 0 is invalid, and trimesh would quietly make it another vertex."""
+    with open(path, "rb") as fh:
+        for number, line in enumerate(fh, start=1):
+            if line.startswith(b"f ") or line.startswith(b"f\t"):
+                for token in line.split()[1:]:
+                    if token.split(b"/")[0] == b"0":
+                        raise MeshError(f"{path}: line {number}: face index 0; OBJ indices "
+                                        "start at 1")
+
+
 def load_mesh(spec: str) -> MeshData:
     """The packaged mesh ``spec`` (``suzanne``) or the mesh file at path ``spec``.
 
@@ -77,8 +107,8 @@ def load_mesh(spec: str) -> MeshData:
     try:
         stat = path.stat()
         key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
-    except OSError:
-        return _load_file(path)  # reports the missing or unreadable file
+    except (OSError, ValueError):
+        return _load_file(path)  # reports the missing or unreadable file, or a NUL byte
     return _load_cached(key, path)
 
 
@@ -97,13 +127,15 @@ def _packaged(name: str) -> MeshData:
 def _load_file(path: Path) -> MeshData:
     import trimesh  # imported here: it is slow to import and only meshes need it
 
-    if not path.exists():
-        raise MeshError(f"{path}: mesh file not found")
-    if path.is_dir():
-        raise MeshError(f"{path}: is a folder, not a mesh file")
-    if path.suffix.lower() not in MESH_SUFFIXES:
+    st = check_regular_file(path, "mesh file", MeshError, MAX_MESH_BYTES)
+    suffix = path.suffix.lower()
+    if suffix not in MESH_SUFFIXES:
         raise MeshError(f"{path}: unsupported mesh format {path.suffix or '(none)'!r}: "
                         f"use one of {', '.join(MESH_SUFFIXES)}")
+    if suffix == ".stl":
+        _check_binary_stl(path, st.st_size)
+    elif suffix == ".obj":
+        _check_obj_indices(path)
     try:
         loaded = trimesh.load(str(path), force="mesh", process=False)
     except PermissionError as exc:
@@ -117,9 +149,11 @@ def _load_file(path: Path) -> MeshData:
         raise MeshError(f"{path}: the mesh has no triangles")
     if faces.min() < 0 or faces.max() >= len(positions):
         raise MeshError(f"{path}: face indices point past the {len(positions)} vertices")
+    with np.errstate(over="ignore"):
+        positions = positions.astype("f4")
     if not np.isfinite(positions).all():
-        raise MeshError(f"{path}: the mesh has non-finite vertex positions")
-    positions = positions.astype("f4")
+        raise MeshError(f"{path}: the mesh has vertex coordinates that are not finite as "
+                        "float32 (NaN, infinite, or beyond 3.4e38)")
     indices = faces.astype("u4")
     normals = None
     if "vertex_normals" in getattr(loaded, "_cache", {}):  # the file's own normals

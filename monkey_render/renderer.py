@@ -22,7 +22,7 @@ from monkey_render.cube_faces import skybox_faces
 from monkey_render.shaders import ShaderLibrary
 from monkey_render.skybox import Skybox
 from monkey_render.targets import FLOAT_RGBA_Z, FrameBuffers, PixelFormat, RenderTarget, check_samples
-from monkey_render.transforms import linear_depth, projection_matrix, view_matrix
+from monkey_render.transforms import check_camera, linear_depth, projection_matrix, view_matrix
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,6 +58,7 @@ class Renderer:
         self.size = tuple(scene.output.size)
         check_size(self.size, gl.max_frame_size())
         check_samples(scene.output.samples, gl.get_integer(GL_MAX_SAMPLES))
+        check_camera(scene.camera, *self.size)
         ctx = gl.ctx
         self._shaders = ShaderLibrary(gl)
         self._assets = AssetCache(ctx)

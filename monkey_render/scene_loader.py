@@ -15,11 +15,14 @@ import msgspec
 
 from monkey_render import resources
 from monkey_render.errors import SceneError
+from monkey_render.input_files import check_regular_file
 from monkey_render.mesh import PACKAGED_MESHES
 from monkey_render.overrides import apply_overrides
 from monkey_render.scene import EFFECTS, Scene
 from monkey_render.textures import PACKAGED_TEXTURES
 
+MAX_SCENE_BYTES = 1 << 20
+"""Scene files are a few kilobytes; anything past a megabyte is not one."""
 _AT = re.compile(r"^(?P<msg>.*) - at `\$(?P<path>[^`]*)`$")
 _REWRITES = (
     (re.compile(r"^Expected `array` of length 3, got (\d+)$"), r"expected 3 finite numbers, got \1"),
@@ -62,12 +65,9 @@ def scene_source(spec: str) -> tuple[str, bytes, Path | None]:
             raise SceneError(f"unknown scene {spec!r}: give a scene file path or one of: {names}")
         return f"{spec}.toml", packaged.read_bytes(), None
     path = Path(spec)
+    check_regular_file(path, "scene file", SceneError, MAX_SCENE_BYTES)
     try:
         data = path.read_bytes()
-    except FileNotFoundError:
-        raise SceneError(f"{spec}: scene file not found") from None
-    except IsADirectoryError:
-        raise SceneError(f"{spec}: is a folder, not a scene file") from None
     except OSError as exc:
         raise SceneError(f"{spec}: cannot read scene file: {exc.strerror or exc}") from None
     return path.name, data, path.resolve().parent
@@ -78,11 +78,13 @@ def parse_scene(data: bytes, name: str = "scene.toml", base_dir: Path | None = N
     """Validate TOML ``data``, with ``--set`` ``overrides`` applied (see ``overrides``), into a
     :class:`Scene`; relative paths resolve from ``base_dir``."""
     try:
-        raw = tomllib.loads(data.decode("utf-8"))
+        raw = tomllib.loads(data.decode("utf-8-sig"))  # a byte-order mark is allowed
     except UnicodeDecodeError as exc:
         raise SceneError(f"{name}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{name}: invalid TOML: {exc}") from None
+    except RecursionError:
+        raise SceneError(f"{name}: arrays or tables nested too deeply") from None
     raw = apply_overrides(raw, overrides)
     try:
         scene = msgspec.convert(raw, Scene)

@@ -73,6 +73,14 @@ class RenderTarget:
             self.draw_fbo = self._framebuffer(ctx, storage, ms)
             self.read_fbo = (self._framebuffer(ctx, storage, 0, with_depth=pixels.depth)
                              if samples > 1 else self.draw_fbo)
+        except moderngl.Error as exc:
+            # The advertised limits are not a promise: llvmpipe lists 16384x16384 but cannot
+            # make a float target of that size.
+            self.release()
+            ctx.error  # noqa: B018 - reading it clears the error the failed allocation left
+            w, h = size
+            raise LimitError(f"size {w}x{h}: this context cannot make a {'float' if storage == 'f4' else '8-bit'} "
+                             f"render target of that size ({' '.join(str(exc).split())})") from None
         except BaseException:
             self.release()
             raise

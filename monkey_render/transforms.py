@@ -67,3 +67,54 @@ def linear_depth(window_depth: np.ndarray, near: float, far: float) -> np.ndarra
     np.divide(n * f, out, out=out)
     out[d >= 1.0] = f
     return out
+
+
+MIN_FOV_DEG, MAX_FOV_DEG = 0.001, 179.99
+
+
+def _usable(m: glm.mat4) -> bool:
+    """Finite as float32 (what the GPU gets) and invertible."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        values = np.asarray(m.to_list(), dtype="f8").astype("f4")
+    if not np.isfinite(values).all():
+        return False
+    det = float(np.linalg.det(values.astype("f8")))
+    return math.isfinite(det) and det != 0.0
+
+
+def check_camera(cam: Camera, width: int, height: int) -> None:
+    """Refuse a camera whose view or projection matrix is not finite and invertible (up
+    parallel to the viewing direction, vectors too small or too large, a field of view near
+    0 or 180 degrees, near and far that overflow), before anything is drawn."""
+    from monkey_render.errors import ConfigError
+
+    if not MIN_FOV_DEG <= cam.fov_y_deg <= MAX_FOV_DEG:
+        raise ConfigError(f"camera.fov_y_deg = {cam.fov_y_deg}: must be {MIN_FOV_DEG} to "
+                          f"{MAX_FOV_DEG} degrees for a usable projection")
+    if not _usable(view_matrix(cam)):
+        raise ConfigError("camera: no usable view matrix: camera.up must not be parallel to the "
+                          "viewing direction, and position, forward/target and up must be of "
+                          "ordinary size")
+    if not _usable(projection_matrix(cam, width, height)):
+        raise ConfigError(f"camera: no usable projection matrix from fov_y_deg = {cam.fov_y_deg}, "
+                          f"near = {cam.near}, far = {cam.far}")
+
+
+def check_frames(scene, first: int, last: int) -> None:
+    """Refuse frames whose animation counter or model matrices overflow: a huge start, step
+    or frequency. Checked at the first and last frame of a run: every term grows with |c|."""
+    from monkey_render.errors import ConfigError
+
+    for k in sorted({first, last}):
+        c = scene.timeline.counter(k)
+        if not math.isfinite(c):
+            raise ConfigError(f"frame {k}: the animation counter timeline.start + timeline.step "
+                              f"* {k} is not finite")
+        for i, obj in enumerate(scene.objects):
+            try:
+                ok = _usable(model_matrix(obj.transform, c))
+            except (ValueError, OverflowError):
+                ok = False
+            if not ok:
+                raise ConfigError(f"frame {k}: objects[{i}].transform gives no usable model "
+                                  f"matrix at counter c = {c:g} (numbers too large?)")

@@ -62,7 +62,9 @@ def test_spherical_uvs_follow_direction_from_centre():
 @pytest.mark.parametrize("content, message", [
     ("", "no triangles"),
     ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no triangles"),
-    ("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "non-finite"),
+    ("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "not finite as float32"),
+    ("v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n", "not finite as float32"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "line 4: face index 0; OBJ indices start at 1"),
 ])
 def test_bad_meshes_are_refused(tmp_path, content, message):
     path = tmp_path / "bad.obj"
