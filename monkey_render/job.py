@@ -24,7 +24,7 @@ from monkey_render.identity import describe_difference, file_digest, identity_ha
 from monkey_render.manifest import (FrameRecord, ManifestWriter, check_frame, manifest_name,
                                     read_manifests, remove_manifests)
 from monkey_render.mesh import load_mesh
-from monkey_render.output_dir import prepare_outdir, remove_stale_temporaries
+from monkey_render.output_dir import FolderLock, prepare_outdir, remove_stale_temporaries
 from monkey_render.progress import Progress
 from monkey_render.scene import Scene
 from monkey_render.transforms import check_frames
@@ -167,11 +167,9 @@ def validate_job(job: RenderJob) -> None:
         check_frames(job.scene, min(r[0] for r in job.indices.ranges), job.indices.last)
 
 
-def plan_run(job: RenderJob, renderer: str) -> Plan:
-    """Prepare the output folder and decide what to render (see the module docstring)."""
-    identity = job_identity(job.scene, job.format, job.alpha, job.compression, renderer)
-    digest = identity_hash(identity)
-    prepare_outdir(job.outdir)
+def plan_run(job: RenderJob, identity: dict, digest: str) -> Plan:
+    """Decide what to render in the prepared, locked output folder (see the module
+    docstring)."""
     remove_stale_temporaries(job.outdir)
     state = read_manifests(job.outdir)
     others = [h for h in state.identities if h != digest]
@@ -199,7 +197,15 @@ def run_job(job: RenderJob, executor, progress: Progress | None = None) -> RunSu
     progress = progress if progress is not None else Progress()
     validate_job(job)
     renderer = executor.prepare(job)
-    plan = plan_run(job, renderer)
+    identity = job_identity(job.scene, job.format, job.alpha, job.compression, renderer)
+    digest = identity_hash(identity)
+    prepare_outdir(job.outdir)
+    with FolderLock(job.outdir, digest):
+        return _run_planned(job, executor, progress, renderer, plan_run(job, identity, digest))
+
+
+def _run_planned(job: RenderJob, executor, progress: Progress, renderer: str,
+                 plan: Plan) -> RunSummary:
     summary = RunSummary(plan.job, len(job.indices), skipped=len(plan.skipped))
     t0 = time.perf_counter()
     shard = None if job.shard is None else f"{job.shard[0]}/{job.shard[1]}"
@@ -250,8 +256,6 @@ def _finished_video(job: RenderJob, digest: str) -> bool:
 def run_video_job(job: RenderJob, executor, progress: Progress | None = None) -> RunSummary:
     """Render ``job``'s frames straight into its video file, in this process (the executor
     must be a LocalExecutor). A finished video of the same job is kept, not made again."""
-    from monkey_render.video import VideoWriter
-
     progress = progress if progress is not None else Progress()
     validate_job(job)
     renderer = executor.prepare(job)
@@ -259,7 +263,16 @@ def run_video_job(job: RenderJob, executor, progress: Progress | None = None) ->
     digest = identity_hash(identity)
     path = job.video_file
     prepare_outdir(path.parent)
-    remove_stale_temporaries(path.parent)
+    with FolderLock(path.parent, digest, scope=path.name):
+        remove_stale_temporaries(path.parent)
+        return _run_video(job, executor, progress, renderer, identity, digest)
+
+
+def _run_video(job: RenderJob, executor, progress: Progress, renderer: str, identity: dict,
+               digest: str) -> RunSummary:
+    from monkey_render.video import VideoWriter
+
+    path = job.video_file
     summary = RunSummary(digest, len(job.indices))
     manifest = video_manifest(path)
     if _finished_video(job, digest) and not job.overwrite:

@@ -48,9 +48,11 @@ class Skybox:
         self._ctx.depth_func = "<"
 
     def release(self) -> None:
-        """Release the cube map and buffers; safe to call twice."""
+        """Release the cube map and buffers, and turn seamless cube-map filtering back off (it
+        is context state, and must not outlive the skybox); safe to call twice."""
         if self._released:
             return
         self._released = True
         for obj in (self._vao, self._vbo, self._ibo, self.texture):
             obj.release()
+        self._ctx.disable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)

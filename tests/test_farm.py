@@ -387,3 +387,35 @@ def test_sigterm_stops_a_multi_process_run_cleanly_and_the_rerun_completes(tmp_p
     end = events(again.stderr)[-1]
     assert end["skipped"] >= 30 and end["rendered"] + end["skipped"] == 1500
     assert run_cli("verify", str(out)).returncode == 0
+
+
+def test_a_different_job_started_while_one_runs_is_refused_and_stale_locks_are_removed(tmp_path):
+    out = tmp_path / "o"
+    first = start_cli("--scene", "solar_system", "--size", "320x240", "--frames", "3000", "-q",
+                      str(out), stderr=subprocess.PIPE, text=True)
+    try:
+        while not list(out.glob("frame_*")):
+            assert first.poll() is None
+            time.sleep(0.01)
+        locks = list(out.glob(".frames.monkey-render-lock.*"))
+        assert len(locks) == 1 and locks[0].name.endswith(f"-{first.pid}")
+        other = run_cli("--scene", "solar_system", "--size", "320x240", "--samples", "4",
+                        "--frames", "3", "--overwrite", "-q", str(out))
+        assert other.returncode == 2
+        line, = other.stderr.strip().splitlines()
+        assert "another job is being written there right now" in line
+        same = run_cli("--scene", "solar_system", "--size", "320x240", "--range", "2990-2999",
+                       "-q", str(out))  # the same job beside it is welcome
+        assert same.returncode == 0, same.stderr
+    finally:
+        first.send_signal(signal.SIGTERM)
+        first.communicate(timeout=120)
+    assert not list(out.glob(".frames.monkey-render-lock.*"))  # released on the way out
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = locks[0].with_name(locks[0].name.rsplit("-", 1)[0] + f"-{dead.pid}")
+    stale.write_text("some other job\n")
+    again = run_cli("--scene", "solar_system", "--size", "320x240", "--samples", "4",
+                    "--frames", "3", "--overwrite", "-q", str(out))
+    assert again.returncode == 0, again.stderr  # a dead process's lock does not count
+    assert not stale.exists()

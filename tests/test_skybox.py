@@ -129,3 +129,16 @@ def test_user_faces_must_be_square_and_equal(tmp_path):
         cube_faces.load_faces(tuple(bigger))
     with pytest.raises(ImageError, match="nothere.png: image file not found"):
         cube_faces.load_faces(tuple(good[:5] + [str(tmp_path / "nothere.png")]))
+
+
+def test_seamless_cube_maps_are_switched_off_again_when_the_renderer_goes(gl):
+    from monkey_render.job import apply_overrides
+    from monkey_render.renderer import Renderer
+    from monkey_render.scene_loader import load_scene
+    from monkey_render.skybox import GL_TEXTURE_CUBE_MAP_SEAMLESS
+
+    scene = apply_overrides(load_scene("coursework"), size=(32, 24))
+    with Renderer(gl, scene) as r:
+        r.render(0)
+        assert gl.get_integer(GL_TEXTURE_CUBE_MAP_SEAMLESS) == 1
+    assert gl.get_integer(GL_TEXTURE_CUBE_MAP_SEAMLESS) == 0
