@@ -488,8 +488,10 @@ def _print_devices() -> None:
 @click.option("--hard-fail", type=float, help="Fail when any pixel differs by more than this.")
 @click.option("--warn", type=float, help="Per-pixel difference that counts as a warning.")
 @click.option("--warn-percent", type=float, help="Warn when more than this % of pixels exceed --warn.")
+@click.option("--hard-warn", type=float, help="Warn when any pixel differs by more than this.")
 @click.option("--flip-max", type=float, help="Fail when the FLIP mean error is above this.")
-def compare(golden, actual, outdir, profile_name, fail, fail_percent, hard_fail, warn, warn_percent, flip_max):
+def compare(golden, actual, outdir, profile_name, fail, fail_percent, hard_fail, warn, warn_percent,
+            hard_warn, flip_max):
     """Compare GOLDEN with ACTUAL: two image files, or two folders matched by file name.
 
     Exit status 0: all pass (warnings are printed); 1: at least one failure; 2: bad input."""
@@ -499,10 +501,17 @@ def compare(golden, actual, outdir, profile_name, fail, fail_percent, hard_fail,
 
     thresholds = profile(profile_name).with_overrides(
         fail=fail, fail_percent=fail_percent, hard_fail=hard_fail, warn=warn,
-        warn_percent=warn_percent, flip_max=flip_max)
+        warn_percent=warn_percent, hard_warn=hard_warn, flip_max=flip_max)
     if outdir is not None:
+        for side in (golden, actual):
+            if side.is_dir() and (outdir.resolve() == side.resolve()
+                                  or side.resolve() in outdir.resolve().parents):
+                raise click.UsageError(f"--out {outdir} is inside {side}: its pictures would be "
+                                       "compared next time; write the report elsewhere")
         prepare_outdir(outdir)
-    results = compare_paths(golden, actual, thresholds)
+    # FLIP costs 1-2 s a differing pair: only for a FLIP limit or the report's FLIP pictures.
+    results = compare_paths(golden, actual, thresholds,
+                            flip=thresholds.flip_max is not None or outdir is not None)
     for result in results:
         click.echo(result.summary())
     failed = sum(r.failed for r in results)

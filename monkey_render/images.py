@@ -42,7 +42,7 @@ MAX_IMAGE_PIXELS = 8192 * 8192
 
 def read_image(path: Path) -> np.ndarray:
     """Pixels of ``path`` as (h, w, c) float32: 8/16-bit files scaled to [0, 1], float files
-    as stored (linear, unclamped)."""
+    as stored (unclamped); colour with straight (unassociated) alpha, as stored."""
     return read_image_with_channels(path)[0]
 
 
@@ -51,8 +51,12 @@ def read_image_with_channels(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
     import OpenImageIO as oiio
 
     check_regular_file(path, "image file", ImageError)
+    # Straight alpha, as stored: OpenImageIO would otherwise premultiply a PNG's colour by its
+    # alpha on reading (darkening textures, and hiding colour under alpha 0 from compare).
+    config = oiio.ImageSpec()
+    config.attribute("oiio:UnassociatedAlpha", 1)
     with _c_stderr_silenced():
-        inp = oiio.ImageInput.open(str(path))
+        inp = oiio.ImageInput.open(str(path), config)
         if inp is None:
             reason = " ".join(oiio.geterror().split()) or "unknown format"
             raise ImageError(f"{path}: cannot read image: {reason}")

@@ -28,6 +28,7 @@ def scene_like(scale: int = 1) -> np.ndarray:
 
 
 def save(img: np.ndarray, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
     write_image_file(img, path)
     return path
 
@@ -38,7 +39,7 @@ def one(golden: np.ndarray, actual: np.ndarray, tmp_path: Path, name="f.png", th
         (tmp_path / side).mkdir(exist_ok=True)
     g = save(golden, tmp_path / "g" / name)
     a = save(actual, tmp_path / "a" / name)
-    (result,) = compare_paths(g, a, thresholds)
+    (result,) = compare_paths(g, a, thresholds, flip=True)
     return result
 
 
@@ -52,12 +53,24 @@ def test_identical_images_pass(tmp_path):
     assert r.flip_mean == 0.0
 
 
-def test_small_noise_under_the_threshold_passes_with_a_warning(tmp_path):
-    noise = np.random.default_rng(1).choice([-1, 0, 1], size=(64, 96, 3))
-    noisy = np.clip(scene_like().astype(int) + noise, 0, 255).astype(np.uint8)
-    r = one(scene_like(), noisy, tmp_path)
+def test_strict_warns_on_a_few_stray_pixels_and_fails_any_clear_local_change(tmp_path):
+    base = np.full((256, 256, 3), 40, np.uint8)
+    few = base.copy()
+    few[[3, 90, 200], [7, 100, 30]] += 1  # 3 of 65536 pixels one level off
+    r = one(base, few, tmp_path, name="few.png")
     assert r.verdict == "WARN", r.reasons
     assert r.max_error == pytest.approx(1 / 255, abs=1e-6)
+    planet = base.copy()
+    yy, xx = np.mgrid[0:256, 0:256]
+    planet[(xx - 128) ** 2 + (yy - 128) ** 2 < 20 ** 2] += 1  # a whole planet one level off
+    assert one(base, planet, tmp_path, name="planet.png").verdict == "FAIL"
+    block = base.copy()
+    block[:20, :35] = 255  # a 700-pixel block turned white: 1% of the picture
+    r = one(base, block, tmp_path, name="block.png", thresholds=STRICT.with_overrides(fail_percent=5))
+    assert r.verdict == "FAIL" and any("hard-fail" in reason for reason in r.reasons)
+    hard_warn = STRICT.with_overrides(fail_percent=100, hard_fail=1.0, hard_warn=0.5)
+    r = one(base, block, tmp_path, name="hw.png", thresholds=hard_warn)
+    assert r.verdict == "WARN" and any("hard-warn" in reason for reason in r.reasons)
 
 
 def test_one_pixel_shift_of_an_edge_fails(tmp_path):
@@ -98,8 +111,8 @@ def test_nan_in_actual_fails_even_when_max_error_would_miss_it(tmp_path):
     loose = STRICT.with_overrides(fail=10.0, fail_percent=100.0)
     r = one(golden, actual, tmp_path, name="f.exr", thresholds=loose)
     assert r.verdict == "FAIL"
-    assert r.reasons == ["2 NaN/Inf values where the golden has finite ones"]
-    assert r.max_error == 0.0  # the finite pixels all agree
+    assert r.reasons[0] == "2 values are NaN or infinite on one side only, or differently on the two"
+    assert r.max_error == float("inf")  # a non-finite difference is infinitely large
 
 
 def test_exr_depth_channel_is_compared(tmp_path):
@@ -142,8 +155,8 @@ def test_cli_folders_report_missing_frames_and_write_reports(tmp_path):
         assert name in page
     assert page.index("frame_0001.png") < page.index("frame_0000.png")  # failures first
     for kind in ("golden", "actual", "diff", "flip", "overlay"):
-        assert (report / f"frame_0001.{kind}.png").is_file()
-        assert f'src="frame_0001.{kind}.png"' in page
+        assert (report / f"frame_0001.png.{kind}.png").is_file()
+        assert f'src="frame_0001.png.{kind}.png"' in page
     assert "http://" not in page and "https://" not in page  # no external assets
     data = json.loads((report / "report.json").read_text())
     assert data["failed"] == 3 and data["total"] == 4
@@ -191,3 +204,102 @@ def test_cross_driver_profile_tolerates_speckles_that_strict_fails(tmp_path):
     speckled[ys, xs] = (255, 150, 25)  # scattered single pixels, like llvmpipe's sun speckles
     assert one(golden, speckled, tmp_path, thresholds=STRICT).verdict == "FAIL"
     assert one(golden, speckled, tmp_path, name="x.png", thresholds=profile("cross-driver")).verdict != "FAIL"
+
+
+@pytest.mark.parametrize("g, a, verdict", [
+    (np.nan, 0.5, "FAIL"),        # NaN in the golden only
+    (np.inf, -np.inf, "FAIL"),    # infinities of opposite sign
+    (np.nan, np.nan, "PASS"),     # the same NaN on both sides
+    (np.inf, np.inf, "PASS"),
+])
+def test_non_finite_values_are_counted_on_both_sides(tmp_path, g, a, verdict):
+    golden = rgba_float(scene_like())
+    actual = golden.copy()
+    golden[5, 5, 0], actual[5, 5, 0] = g, a
+    r = one(golden, actual, tmp_path, name="n.exr")
+    assert r.verdict == verdict, r.reasons
+    if verdict == "FAIL":
+        assert r.max_error == float("inf") and "hard-fail" in r.reasons[-1]
+
+
+def test_colour_under_alpha_is_compared_as_stored(tmp_path):
+    golden = np.zeros((16, 16, 4), np.uint8)
+    golden[..., :3] = 120
+    golden[:8, :, 3] = 255      # top half opaque, bottom half fully transparent
+    actual = golden.copy()
+    actual[8:, :, :3] = 10      # colour changed where alpha is 0: premultiplying hides it
+    r = one(golden, actual, tmp_path, name="a.png")
+    assert r.verdict == "FAIL" and r.max_error == pytest.approx(110 / 255)
+    half = golden.copy()
+    half[:, :, 3] = 102
+    changed = half.copy()
+    changed[..., 0] = 119       # one level of colour under alpha 0.4 still counts in full
+    assert one(half, changed, tmp_path, name="b.png").max_error == pytest.approx(1 / 255)
+
+
+def test_flip_is_computed_only_when_a_limit_or_a_report_needs_it(tmp_path):
+    changed = scene_like()
+    changed[:10] = 255
+    g, a = save(scene_like(), tmp_path / "g" / "x.png"), save(changed, tmp_path / "a" / "x.png")
+    assert compare_paths(g, a, STRICT)[0].flip_mean is None
+    assert compare_paths(g, a, profile("cross-driver"))[0].flip_mean > 0  # it has a FLIP limit
+    proc = run_cli("compare", str(g), str(a), "--flip-max", "1")
+    assert "flip 0.0" in proc.stdout or "flip 0." in proc.stdout
+
+
+def test_an_unreadable_frame_in_a_folder_fails_its_pair_and_the_rest_is_compared(tmp_path):
+    base = scene_like()
+    golden = _folder(tmp_path, "golden", {"frame_0000.png": base, "frame_0001.png": base})
+    actual = _folder(tmp_path, "actual", {"frame_0000.png": base, "frame_0001.png": base})
+    data = (actual / "frame_0001.png").read_bytes()
+    (actual / "frame_0001.png").write_bytes(data[: len(data) // 2])  # truncated
+    proc = run_cli("compare", str(golden), str(actual), "--out", str(tmp_path / "report"))
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stdout.strip().splitlines()
+    assert lines[0].startswith("frame_0000.png  PASS")
+    assert lines[1].startswith("frame_0001.png  FAIL") and "cannot read image" in lines[1]
+    assert (tmp_path / "report" / "report.html").is_file()
+    single = run_cli("compare", str(golden / "frame_0001.png"), str(actual / "frame_0001.png"))
+    assert single.returncode == 2  # one pair named on the command line is bad input
+
+
+def test_reports_escape_names_encode_links_and_keep_artifacts_apart(tmp_path):
+    base = scene_like()
+    changed = base.copy()
+    changed[:8] = 255
+    odd = "a&b <i>#1?%20 \x01.png"
+    golden = _folder(tmp_path, "golden", {odd: base, "same.png": base})
+    actual = _folder(tmp_path, "actual", {odd: changed, "same.png": changed})
+    rgba = rgba_float(base)
+    write_image_file(rgba, golden / "same.exr")
+    bright = rgba.copy()
+    bright[:8] = 2.0
+    write_image_file(bright, actual / "same.exr")
+    report = tmp_path / "report"
+    proc = run_cli("compare", str(golden), str(actual), "--out", str(report))
+    assert proc.returncode == 1
+    page = (report / "report.html").read_text()
+    assert "<i>" not in page and "a&amp;b &lt;i&gt;#1?%20" in page
+    assert 'src="a%26b%20%3Ci%3E%231%3F%2520%20%01.png.diff.png"' in page
+    assert (report / "same.png.diff.png").is_file() and (report / "same.exr.diff.png").is_file()
+    root = ET.parse(report / "junit.xml").getroot()  # valid XML despite the control character
+    assert len(root.findall("testcase")) == 3
+
+
+def test_out_inside_a_compared_folder_is_refused(tmp_path):
+    golden = _folder(tmp_path, "golden", {"f.png": scene_like()})
+    actual = _folder(tmp_path, "actual", {"f.png": scene_like()})
+    proc = run_cli("compare", str(golden), str(actual), "--out", str(actual / "report"))
+    assert proc.returncode == 2
+    assert "inside" in proc.stderr and not (actual / "report").exists()
+
+
+def test_compare_prints_no_runtime_warnings(tmp_path):
+    golden = rgba_float(scene_like())
+    actual = golden.copy()
+    golden[1, 1, 0], actual[1, 1, 0] = np.inf, np.inf
+    golden[2, 2, 1], actual[2, 2, 1] = np.inf, -np.inf
+    g, a = save(golden, tmp_path / "g.exr"), save(actual, tmp_path / "a.exr")
+    proc = run_cli("compare", str(g), str(a))
+    assert proc.returncode == 1
+    assert "Warning" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1

@@ -1,8 +1,12 @@
 """The pytest plugin's golden flow, run in a temporary project through pytester."""
 from __future__ import annotations
 
+import OpenImageIO  # noqa: F401 - imported here, outside the runs below, on purpose
 import pytest
 
+# pytester's in-process runs drop the modules they imported when they end; a pybind11 module
+# such as OpenImageIO imported afresh by the next run aborts the process. Imported once above,
+# it outlives every run.
 pytest_plugins = ["pytester"]
 
 TEST_FILE = """
@@ -51,8 +55,8 @@ def test_update_golden_writes_then_compares_then_reports_changes(project):
                                  "*images and report: *golden-results*report.html*"])
     results = list((project.path / "golden-results").glob("*/"))
     assert len(results) == 1
-    for name in ("report.html", "report.json", "junit.xml", "frame_0000.diff.png",
-                 "frame_0000.overlay.png", "frame_0000.result.png"):
+    for name in ("report.html", "report.json", "junit.xml", "scene_frame_0000.png.diff.png",
+                 "scene_frame_0000.png.overlay.png", "frame_0000.result.png"):
         assert (results[0] / name).is_file(), name
 
     before = golden.read_bytes()

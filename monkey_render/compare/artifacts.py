@@ -60,7 +60,9 @@ def write_artifacts(result: PairResult, outdir: Path) -> None:
 
     from monkey_render.images import commit, temporary_name
 
-    stem = Path(result.name).stem
+    # The whole name, suffix included, so same.png and same.exr get their own pictures; a
+    # golden named with a folder (scene/frame_0000.png) stays one file in outdir.
+    stem = result.name.replace("/", "_").replace("\\", "_")
     hdr = result.name.lower().endswith(".exr")
     golden = read_image(Path(result.golden))
     actual = read_image(Path(result.actual))

@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from monkey_render.compare.thresholds import Thresholds
+from monkey_render.errors import ConfigError
 
 PASS, WARN, FAIL = "PASS", "WARN", "FAIL"
 
@@ -83,13 +84,28 @@ def srgb_to_linear(v: np.ndarray) -> np.ndarray:
     return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype("f4")
 
 
+def flip_available() -> bool:
+    import OpenImageIO as oiio
+
+    return hasattr(oiio.ImageBufAlgo, "FLIP_diff")
+
+
+def require_flip() -> None:
+    """Refuse a FLIP limit when this OpenImageIO cannot compute FLIP (never a silent skip)."""
+    if not flip_available():
+        import OpenImageIO as oiio
+
+        raise ConfigError(f"a FLIP limit is set, but OpenImageIO {oiio.__version__} has no "
+                          "ImageBufAlgo.FLIP_diff: install OpenImageIO 3.2 or newer")
+
+
 def flip_error(golden: np.ndarray, actual: np.ndarray, hdr: bool) -> np.ndarray | None:
     """NVIDIA FLIP error map (h, w) float32 through OpenImageIO, or None where unavailable.
 
     LDR mode for PNG (sRGB-encoded input is decoded to linear first), HDR for EXR."""
     import OpenImageIO as oiio
 
-    if not hasattr(oiio.ImageBufAlgo, "FLIP_diff"):
+    if not flip_available():
         return None
 
     def rgb(img: np.ndarray) -> np.ndarray:
@@ -122,8 +138,14 @@ def antialiased_pixels(golden: np.ndarray, actual: np.ndarray) -> np.ndarray:
 
 def compare_images(name: str, golden: np.ndarray, golden_channels: tuple[str, ...],
                    actual: np.ndarray, actual_channels: tuple[str, ...],
-                   thresholds: Thresholds, hdr: bool = False) -> PairResult:
-    """Compare two (h, w, c) float32 images and decide PASS, WARN or FAIL."""
+                   thresholds: Thresholds, hdr: bool = False, flip: bool | None = None) -> PairResult:
+    """Compare two (h, w, c) float32 images and decide PASS, WARN or FAIL. FLIP (1-2 s for a
+    differing 1024x768 pair) is computed when ``flip`` is true, or by default when the
+    thresholds set a FLIP limit."""
+    if flip is None:
+        flip = thresholds.flip_max is not None
+    if thresholds.flip_max is not None:
+        require_flip()
     result = PairResult(name=name, verdict=PASS, thresholds=asdict(thresholds))
     if golden.shape[:2] != actual.shape[:2]:
         result.verdict = FAIL
@@ -140,20 +162,23 @@ def compare_images(name: str, golden: np.ndarray, golden_channels: tuple[str, ..
     g = golden.astype("f8")
     a = actual.astype("f8")
     g_finite, a_finite = np.isfinite(g), np.isfinite(a)
-    new_nonfinite = ~a_finite & g_finite
-    result.nonfinite = int(np.count_nonzero(new_nonfinite))
-    # Non-finite where the golden has the same non-finite value counts as equal.
+    # The same non-finite value on both sides (NaN and NaN, +Inf and +Inf) counts as equal;
+    # any other pairing with a non-finite value (NaN in the golden only, +Inf against -Inf)
+    # is a difference of infinity, which every threshold catches.
     same_nonfinite = ~a_finite & ~g_finite & ((g == a) | (np.isnan(g) & np.isnan(a)))
-    diff = np.where(a_finite & g_finite, np.abs(a - g), 0.0)
-    diff = np.where(~(a_finite & g_finite) & ~same_nonfinite, np.inf, diff)
+    odd = ~(a_finite & g_finite) & ~same_nonfinite
+    result.nonfinite = int(np.count_nonzero(odd))
+    with np.errstate(invalid="ignore", over="ignore"):
+        diff = np.where(a_finite & g_finite, np.abs(a - g), 0.0)
+    diff = np.where(odd, np.inf, diff)
     if "Z" in golden_channels:  # depth in scene units: compare relative to the golden's depth
         z = golden_channels.index("Z")
         scale = np.maximum(np.abs(np.where(g_finite[..., z], g[..., z], 1.0)), 1e-6)
         diff[..., z] = diff[..., z] / scale
     finite_diff = np.where(np.isfinite(diff), diff, 0.0)
-    flat = int(np.argmax(finite_diff))
+    flat = int(np.argmax(diff))
     py, px, pc = np.unravel_index(flat, diff.shape)
-    result.max_error = float(finite_diff.max())
+    result.max_error = float(diff.max())
     result.max_pixel = (int(px), int(py))
     result.max_channel = golden_channels[pc] if pc < len(golden_channels) else str(pc)
     result.mean_error = float(finite_diff.mean())
@@ -164,9 +189,9 @@ def compare_images(name: str, golden: np.ndarray, golden_channels: tuple[str, ..
     result.warn_share = float(np.count_nonzero(pixel_diff > thresholds.warn) / pixel_diff.size)
     result.diff_map = np.where(np.isfinite(pixel_diff), pixel_diff, np.nan).astype("f4")
     colour = [i for i, c in enumerate(golden_channels) if c != "Z"] or [0]
-    if result.max_error == 0.0 and not (~a_finite & ~same_nonfinite).any():
+    if result.max_error == 0.0:
         result.flip_map = np.zeros((h, w), "f4")  # FLIP of identical images is 0: skip the work
-    else:
+    elif flip:
         result.flip_map = flip_error(golden[..., colour], actual[..., colour], hdr)
     result.flip_mean = None if result.flip_map is None else float(result.flip_map.mean())
     _decide(result, thresholds, pixel_diff)
@@ -175,7 +200,8 @@ def compare_images(name: str, golden: np.ndarray, golden_channels: tuple[str, ..
 
 def _decide(result: PairResult, t: Thresholds, pixel_diff: np.ndarray) -> None:
     if result.nonfinite:
-        result.reasons.append(f"{result.nonfinite} NaN/Inf values where the golden has finite ones")
+        result.reasons.append(f"{result.nonfinite} values are NaN or infinite on one side only, "
+                              "or differently on the two")
     if result.fail_share * 100 > t.fail_percent:
         result.reasons.append(f"{100 * result.fail_share:.3f}% of pixels differ by more than "
                               f"{t.fail:g} (fail-percent {t.fail_percent:g}%)")
@@ -185,7 +211,11 @@ def _decide(result: PairResult, t: Thresholds, pixel_diff: np.ndarray) -> None:
         result.reasons.append(f"FLIP mean {result.flip_mean:.4f} above flip-max {t.flip_max:g}")
     if result.reasons:
         result.verdict = FAIL
-    elif result.warn_share * 100 > t.warn_percent:
+        return
+    if result.warn_share * 100 > t.warn_percent:
         result.verdict = WARN
         result.reasons.append(f"{100 * result.warn_share:.3f}% of pixels differ by more than "
                               f"{t.warn:g} (warn-percent {t.warn_percent:g}%)")
+    if result.max_error > t.hard_warn:
+        result.verdict = WARN
+        result.reasons.append(f"max error {result.max_error:.5f} above hard-warn {t.hard_warn:g}")

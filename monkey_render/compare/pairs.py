@@ -34,7 +34,7 @@ def match_pairs(golden: Path, actual: Path) -> list[tuple[str, Path | None, Path
 
 
 def compare_pair(name: str, golden: Path | None, actual: Path | None,
-                 thresholds: Thresholds) -> PairResult:
+                 thresholds: Thresholds, flip: bool | None = None) -> PairResult:
     """Compare one pair; a side that is missing makes the pair a failure."""
     if golden is None or actual is None:
         side = "golden" if golden is None else "actual"
@@ -44,11 +44,24 @@ def compare_pair(name: str, golden: Path | None, actual: Path | None,
     g, g_channels = read_image_with_channels(golden)
     a, a_channels = read_image_with_channels(actual)
     hdr = golden.suffix.lower() == ".exr" or actual.suffix.lower() == ".exr"
-    result = compare_images(name, g, g_channels, a, a_channels, thresholds, hdr=hdr)
+    result = compare_images(name, g, g_channels, a, a_channels, thresholds, hdr=hdr, flip=flip)
     result.golden, result.actual = str(golden), str(actual)
     return result
 
 
-def compare_paths(golden: Path, actual: Path, thresholds: Thresholds) -> list[PairResult]:
-    """Every pair of ``golden`` and ``actual`` (files or folders), compared."""
-    return [compare_pair(name, g, a, thresholds) for name, g, a in match_pairs(golden, actual)]
+def compare_paths(golden: Path, actual: Path, thresholds: Thresholds,
+                  flip: bool | None = None) -> list[PairResult]:
+    """Every pair of ``golden`` and ``actual`` (files or folders), compared. Inside folders,
+    an unreadable or truncated image fails its pair and the others are still compared; two
+    files named on their own that cannot be read are bad input (:class:`ImageError`)."""
+    pairs = match_pairs(golden, actual)
+    if not golden.is_dir():
+        return [compare_pair(name, g, a, thresholds, flip) for name, g, a in pairs]
+    results = []
+    for name, g, a in pairs:
+        try:
+            results.append(compare_pair(name, g, a, thresholds, flip))
+        except ImageError as exc:
+            results.append(PairResult(name=name, verdict=FAIL, reasons=[str(exc)],
+                                      golden=str(g) if g else None, actual=str(a) if a else None))
+    return results

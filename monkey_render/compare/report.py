@@ -4,8 +4,10 @@ from __future__ import annotations
 import html
 import json
 import os
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from urllib.parse import quote
 
 from monkey_render.compare.metrics import FAIL, PASS, WARN, PairResult
 from monkey_render.images import commit, temporary_name
@@ -41,7 +43,7 @@ def _metric_rows(r: PairResult) -> str:
         return f"<tr><td>{label}</td><td{cls}>{value}</td><td>{limit}</td></tr>"
 
     rows = [
-        row("max error", f"{r.max_error:.5f} @ {r.max_pixel} {r.max_channel}",
+        row("max error", f"{r.max_error:.5f} @ {r.max_pixel} {html.escape(str(r.max_channel))}",
             f"hard-fail {t['hard_fail']:g}", r.max_error > t["hard_fail"]),
         row("pixels over fail", f"{100 * r.fail_share:.3f}%",
             f"fail {t['fail']:g}, at most {t['fail_percent']:g}%", 100 * r.fail_share > t["fail_percent"]),
@@ -62,13 +64,14 @@ def _images(r: PairResult, outdir: Path) -> str:
     if r.artifacts:
         for kind in ("golden", "actual", "diff", "flip", "overlay"):
             if kind in r.artifacts:
-                src = html.escape(r.artifacts[kind])
+                src = html.escape(quote(r.artifacts[kind]))
                 cells.append(f'<figure><a href="{src}"><img src="{src}" alt="{kind}"></a>'
                              f"<figcaption>{kind}</figcaption></figure>")
     else:
         for kind, path in (("golden", r.golden), ("actual", r.actual)):
             if path and path.lower().endswith(".png"):
-                src = html.escape(Path(os.path.relpath(Path(path).resolve(), outdir.resolve())).as_posix())
+                src = html.escape(quote(Path(os.path.relpath(Path(path).resolve(),
+                                                             outdir.resolve())).as_posix()))
                 cells.append(f'<figure><a href="{src}"><img src="{src}" alt="{kind}"></a>'
                              f"<figcaption>{kind}</figcaption></figure>")
     return "".join(cells)
@@ -105,17 +108,26 @@ def write_json(results: list[PairResult], outdir: Path) -> Path:
     return path
 
 
+_NOT_XML = re.compile("[^\u0009\u000a\u000d\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def _xml_text(text: str) -> str:
+    """``text`` with the characters XML 1.0 cannot hold (control characters, lone surrogates)
+    replaced by U+FFFD, so junit.xml stays valid whatever the file names hold."""
+    return _NOT_XML.sub("\ufffd", text)
+
+
 def write_junit(results: list[PairResult], outdir: Path, suite: str) -> Path:
     """A JUnit XML file: one test case per frame, failures with their reasons."""
     root = ET.Element("testsuite", name=suite, tests=str(len(results)),
                       failures=str(sum(r.failed for r in results)), errors="0", skipped="0")
     for r in results:
-        case = ET.SubElement(root, "testcase", classname=suite, name=r.name)
+        case = ET.SubElement(root, "testcase", classname=suite, name=_xml_text(r.name))
         if r.failed:
-            failure = ET.SubElement(case, "failure", message="; ".join(r.reasons))
-            failure.text = r.summary()
+            failure = ET.SubElement(case, "failure", message=_xml_text("; ".join(r.reasons)))
+            failure.text = _xml_text(r.summary())
         elif r.verdict == WARN:
-            ET.SubElement(case, "system-out").text = "WARN: " + r.summary()
+            ET.SubElement(case, "system-out").text = _xml_text("WARN: " + r.summary())
     path = outdir / "junit.xml"
     _write_text(path, ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n")
     return path

@@ -2,8 +2,10 @@
 
 A pair **fails** when more than ``fail_percent`` % of its pixels differ by more than ``fail``,
 or any pixel differs by more than ``hard_fail``, or the FLIP mean exceeds ``flip_max`` (when
-set). It **warns** likewise with ``warn`` / ``warn_percent``. A pixel's difference is the
-largest absolute difference over its channels (relative difference for ``Z``).
+set), or a value is NaN or infinite on one side only (or differently on both). It **warns**
+likewise with ``warn`` / ``warn_percent``, or when a pixel differs by more than ``hard_warn``.
+A pixel's difference is the largest absolute difference over its channels (relative
+difference for ``Z``).
 """
 from __future__ import annotations
 
@@ -21,9 +23,10 @@ class Thresholds:
     warn: float
     warn_percent: float
     flip_max: float | None = None
+    hard_warn: float = math.inf
 
     def __post_init__(self) -> None:
-        for name in ("fail", "fail_percent", "hard_fail", "warn", "warn_percent"):
+        for name in ("fail", "fail_percent", "hard_fail", "warn", "warn_percent", "hard_warn"):
             value = getattr(self, name)
             if math.isnan(value) or value < 0:
                 raise ConfigError(f"--{name.replace('_', '-')} {value}: must be a number >= 0")
@@ -38,11 +41,12 @@ class Thresholds:
         return replace(self, **{k: v for k, v in values.items() if v is not None})
 
 
-# strict: goldens made by the same driver. Frames should match to the byte; what is allowed
-# is what another build of the same driver may change invisibly: one 8-bit level of rounding
-# (1/255 = 0.0039) anywhere, and a few pixel flips along triangle edges (0.1% of pixels).
-# Any difference at all is a warning, so a drift is seen before it fails.
-STRICT = Thresholds(fail=1.5 / 255, fail_percent=0.1, hard_fail=math.inf,
+# strict: goldens made by the same driver, whose frames match them to the byte. A difference
+# of one 8-bit level or more (fail = 0.5/255) counts against the frame; at most 0.01% of the
+# pixels may have one (about 80 of 1024x768: stray edge pixels), and no pixel may move by more
+# than a quarter of the range (hard-fail 0.25): a block of pixels turned from black to white,
+# or a planet one level darker, fails. Any difference at all is a warning.
+STRICT = Thresholds(fail=0.5 / 255, fail_percent=0.01, hard_fail=0.25,
                     warn=1e-6, warn_percent=0.0)
 
 # cross-driver: a GPU's frames against goldens made on llvmpipe. Rasterisation rules, texture
