@@ -15,6 +15,7 @@ from monkey_render.errors import ShaderError
 from monkey_render.gl_context import GLContext
 
 _VERSION = re.compile(r"^\s*#version\s+(\d+)")
+_UNIFORM = re.compile(r"\buniform\s+\w+\s+(\w+)")
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 # Mesa: "0:12(3): error: ..."; NVIDIA: "0(12) : error C0000: ...".
 _MESA_LINE = re.compile(r"^\s*\d+:(\d+)\((\d+)\):\s*(.*)$")
@@ -70,6 +71,7 @@ class ShaderLibrary:
         self._gl = gl
         self._glsl = gl.glsl_version()
         self._programs: dict[tuple, moderngl.Program] = {}
+        self._declared: dict[int, frozenset[str]] = {}
 
     def program(self, vertex: str, fragment: str, geometry: str | None = None,
                 defines: Mapping[str, object] | None = None) -> moderngl.Program:
@@ -94,10 +96,26 @@ class ShaderLibrary:
         except moderngl.Error as exc:
             raise ShaderError(_first_error(str(exc), files)) from exc
         self._programs[key] = prog
+        self._declared[prog.glo] = frozenset(
+            name for text in sources.values() for name in _UNIFORM.findall(text))
         return prog
+
+    def declared(self, program: moderngl.Program) -> frozenset[str]:
+        """The uniform names ``program``'s source files declare (active or optimised away)."""
+        return self._declared.get(program.glo, frozenset())
+
+    def check_uniforms(self, program: moderngl.Program, names, who: str) -> None:
+        """Refuse, once when a program is made, a uniform ``who`` means to set that none of the
+        program's files declares: a misspelled name would otherwise be ignored silently
+        (compilers drop unused uniforms, so 'not active' alone proves nothing)."""
+        missing = sorted(set(names) - self.declared(program))
+        if missing:
+            raise ShaderError(f"{who} sets uniform {missing[0]!r}, which its shaders do not "
+                              "declare (misspelled?)")
 
     def release(self) -> None:
         """Release every program; safe to call twice."""
         for prog in self._programs.values():
             prog.release()
         self._programs.clear()
+        self._declared.clear()

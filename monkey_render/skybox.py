@@ -32,6 +32,7 @@ class Skybox:
         ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)
         self.texture = upload_cube(ctx, faces)
         self.program = shaders.program("skybox.vert.glsl", "skybox.frag.glsl")
+        shaders.check_uniforms(self.program, ("view", "projection", "skybox"), "the skybox")
         self._vbo = ctx.buffer(_CUBE.tobytes())
         self._ibo = ctx.buffer(_CUBE_INDICES.tobytes())
         self._vao = ctx.vertex_array(self.program, [(self._vbo, "3f", "VertexPosition")],

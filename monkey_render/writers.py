@@ -33,6 +33,14 @@ DEFAULT_PNG_COMPRESSION = "fast"
 DEFAULT_EXR_COMPRESSION = "zip"
 
 
+REC709_CHROMATICITIES = (0.64, 0.33, 0.30, 0.60, 0.15, 0.06, 0.3127, 0.3290)
+"""Rec. 709 / sRGB primaries and D65 white (red x y, green x y, blue x y, white x y)."""
+EXR_COMMENT = ("monkey-render: RGB is the coursework shader's output as the coursework displayed "
+               "it (display-referred, Rec. 709 primaries, no transfer function applied; not "
+               "scene-linear). Alpha is straight (unassociated): RGB is not multiplied by A. "
+               "Z is view-space distance along the camera axis in scene units.")
+
+
 def quantize(rgba: np.ndarray, alpha: bool) -> np.ndarray:
     """(h, w, 4) float32 -> (h, w, 3 or 4) uint8, clamped to [0, 1] and rounded: the reference
     for what GL's 8-bit targets store (docs/performance.md)."""
@@ -178,7 +186,8 @@ class ExrWriter:
 
         compression = getattr(OpenEXR, f"{self.compression.upper()}_COMPRESSION"
                               if self.compression != "none" else "NO_COMPRESSION")
-        header = {"compression": compression, "type": OpenEXR.scanlineimage}
+        header = {"compression": compression, "type": OpenEXR.scanlineimage,
+                  "chromaticities": REC709_CHROMATICITIES, "comments": EXR_COMMENT}
         return OpenEXR.File(header, channels)
 
     def store(self, exr_file, path: Path) -> Written:

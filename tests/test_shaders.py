@@ -69,3 +69,25 @@ def test_programs_are_cached_by_files_and_defines(gl):
     assert a is b and a is not c
     lib.release()
     lib.release()
+
+
+def test_a_misspelled_uniform_is_refused_when_the_program_is_made(gl):
+    from monkey_render.effects.textured import Textured
+    from monkey_render.errors import ShaderError
+    from monkey_render.gpu_assets import AssetCache
+    from monkey_render.scene import SceneObject
+    from monkey_render.shaders import ShaderLibrary
+
+    class Misspelled(Textured):
+        uniforms = ("diffuse", "modell")
+
+    shaders, assets = ShaderLibrary(gl), AssetCache(gl.ctx)
+    try:
+        with pytest.raises(ShaderError, match="uniform 'modell', which its shaders do not declare"):
+            Misspelled(gl, shaders, assets, SceneObject(effect="textured"))
+        effect = Textured(gl, shaders, assets, SceneObject(effect="textured"))
+        with pytest.raises(ShaderError, match="'diffuse_map'"):
+            effect.set("diffuse_map", 0)
+    finally:
+        assets.release()
+        shaders.release()

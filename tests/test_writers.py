@@ -142,3 +142,24 @@ def test_bad_png_compression_is_refused(bad):
 def test_bad_exr_compression_is_refused():
     with pytest.raises(ConfigError, match="exr compression 'zstd'"):
         writers.ExrWriter(0.1, 10.0, "zstd")
+
+
+def test_exr_frames_say_what_their_numbers_mean_and_are_the_same_bytes_every_run(tmp_path):
+    import OpenImageIO as oiio
+
+    from conftest import run_cli
+
+    for run in ("a", "b"):
+        proc = run_cli("--scene", "solar_system", "--size", "64x48", "--format", "exr",
+                       "--frames", "2", "-q", str(tmp_path / run))
+        assert proc.returncode == 0, proc.stderr
+    for k in (0, 1):
+        name = f"frame_{k:04d}.exr"
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    inp = oiio.ImageInput.open(str(tmp_path / "a" / "frame_0000.exr"))
+    spec = inp.spec()
+    inp.close()
+    assert tuple(round(v, 4) for v in spec.getattribute("chromaticities")) == writers.REC709_CHROMATICITIES
+    description = spec.getattribute("ImageDescription")
+    assert "display-referred" in description and "straight (unassociated)" in description
+    assert spec.getattribute("DateTime") is None  # no wall clock in a frame

@@ -9,4 +9,4 @@ class Reflect(Effect):
 
     def __init__(self, gl, shaders, assets, obj):
         super().__init__(gl, shaders, assets, obj)
-        self.program = shaders.program("reflect.vert.glsl", "reflect.frag.glsl")
+        self.program = self.checked(shaders.program("reflect.vert.glsl", "reflect.frag.glsl"))

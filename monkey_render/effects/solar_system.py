@@ -1,7 +1,7 @@
 """The Monkey Solar System: the report's vertex, geometry and fragment shaders."""
 from __future__ import annotations
 
-from monkey_render.effects.base import Effect, FrameState, set_uniform
+from monkey_render.effects.base import Effect, FrameState
 from monkey_render.errors import LimitError
 from monkey_render.gl_context import (GL_MAX_GEOMETRY_OUTPUT_VERTICES,
                                       GL_MAX_GEOMETRY_TOTAL_OUTPUT_COMPONENTS)
@@ -44,22 +44,23 @@ def check_planet_limits(planets: int, max_output_vertices: int, max_total_compon
 class SolarSystem(Effect):
     name = "solar_system"
     default_texture = "sun"
+    uniforms = ("point", "translation", "direction", "direction_invert")
 
     def __init__(self, gl, shaders, assets, obj):
         super().__init__(gl, shaders, assets, obj)
         params = obj.solar_system
         check_planet_limits(params.planets, gl.get_integer(GL_MAX_GEOMETRY_OUTPUT_VERTICES),
                             gl.get_integer(GL_MAX_GEOMETRY_TOTAL_OUTPUT_COMPONENTS))
-        self.program = shaders.program(
+        self.program = self.checked(shaders.program(
             "solar_system.vert.glsl", "solar_system.frag.glsl", "solar_system.geom.glsl",
-            defines={"PLANETS": params.planets, "MAX_VERTICES": max_vertices(params.planets)})
+            defines={"PLANETS": params.planets, "MAX_VERTICES": max_vertices(params.planets)}))
 
     def set_uniforms(self, frame: FrameState) -> None:
         params = self.obj.solar_system
         # The Sun is the mesh's position; lapsus is the frame counter (setSystem(pos, counter)).
         sun = position_at(self.obj.transform, frame.c)
         uniforms = set_system(sun, frame.c, params.orbit_radius, params.step_deg)
-        set_uniform(self.program, "point", uniforms.point)
-        set_uniform(self.program, "translation", uniforms.translation)
-        set_uniform(self.program, "direction", uniforms.direction)
-        set_uniform(self.program, "direction_invert", uniforms.direction_invert)
+        self.set("point", uniforms.point)
+        self.set("translation", uniforms.translation)
+        self.set("direction", uniforms.direction)
+        self.set("direction_invert", uniforms.direction_invert)

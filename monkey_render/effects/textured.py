@@ -10,4 +10,4 @@ class Textured(Effect):
 
     def __init__(self, gl, shaders, assets, obj):
         super().__init__(gl, shaders, assets, obj)
-        self.program = shaders.program("textured.vert.glsl", "textured.frag.glsl")
+        self.program = self.checked(shaders.program("textured.vert.glsl", "textured.frag.glsl"))
