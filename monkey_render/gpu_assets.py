@@ -39,7 +39,9 @@ class GpuMesh:
 
 
 def upload_texture(ctx: moderngl.Context, rgba: np.ndarray, eight_bit: bool) -> moderngl.Texture:
-    """A 2D texture of (h, w, 4) float32 ``rgba`` (row 0 at the top), LINEAR and REPEAT.
+    """A 2D texture of (h, w, 4) float32 ``rgba`` (row 0 at the top), with mipmaps, sampled
+    trilinearly (LINEAR_MIPMAP_LINEAR) and REPEAT: a texture seen smaller than it is is
+    filtered, not aliased in a way that differs from driver to driver.
 
     ``eight_bit`` stores RGBA8, as an 8-bit image file would be; otherwise RGBA32F, which keeps
     values above 1.0 from HDR files.
@@ -51,7 +53,8 @@ def upload_texture(ctx: moderngl.Context, rgba: np.ndarray, eight_bit: bool) -> 
         tex = ctx.texture((w, h), 4, data.tobytes())
     else:
         tex = ctx.texture((w, h), 4, flipped.astype("f4").tobytes(), dtype="f4")
-    tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+    tex.build_mipmaps()
+    tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
     tex.repeat_x = tex.repeat_y = True
     return tex
 

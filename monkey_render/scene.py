@@ -41,7 +41,10 @@ class Camera(_Schema):
     """Viewing direction (world space). Default +Z; give ``forward`` or ``target``, not both."""
     target: Optional[Vec3] = None
     up: Vec3 = (0.0, 1.0, 0.0)
-    fov_y_deg: Annotated[float, msgspec.Meta(gt=0.0, lt=180.0)] = 50.71
+    fov_y_deg: Annotated[float, msgspec.Meta(gt=0.0, lt=180.0)] = 50.704566
+    """Vertical field of view in degrees. The default is what the framework's
+    ``glm::perspective(70.0f, ...)`` gives: glm reads 70 as radians, whose half-angle tangent
+    tan(35) is that of 50.704566 degrees (70 - 22 pi radians)."""
     near: Positive = 0.01
     far: Positive = 1000.0
 

@@ -17,10 +17,12 @@ _CUBE_INDICES = np.array([
 
 
 def upload_cube(ctx: moderngl.Context, faces: np.ndarray) -> moderngl.TextureCube:
-    """A half-float cube map of (6, n, n, 4) float32 ``faces`` (OpenGL face order, no flip)."""
+    """A half-float cube map of (6, n, n, 4) float32 ``faces`` (OpenGL face order, no flip),
+    with mipmaps, sampled trilinearly (the reflection sees the sky minified)."""
     n = faces.shape[1]
     tex = ctx.texture_cube((n, n), 4, np.ascontiguousarray(faces.astype("f2")).tobytes(), dtype="f2")
-    tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+    tex.build_mipmaps()
+    tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
     return tex
 
 

@@ -44,8 +44,9 @@ def view_matrix(cam: Camera) -> glm.mat4:
 def projection_matrix(cam: Camera, width: int, height: int) -> glm.mat4:
     """``perspective(fov_y, width / height, near, far)`` with fov_y in radians.
 
-    The framework passes 70.0f to glm::perspective, which reads it as radians; as an angle
-    that is 70 - 22 pi radians, 50.71 degrees, the default ``fov_y_deg``.
+    The framework passes 70.0f to glm::perspective, which reads it as radians: the half-angle
+    tangent tan(35) equals that of 70 - 22 pi radians, 50.704566 degrees, the default
+    ``fov_y_deg``.
     """
     return glm.perspective(math.radians(cam.fov_y_deg), width / height, cam.near, cam.far)
 

@@ -25,7 +25,7 @@ background = [0.0, 0.0, 0.0]
 position = [0.0, 0.0, -5.0]
 target = [0.0, 0.0, 5.0]
 up = [0.0, 1.0, 0.0]
-fov_y_deg = 50.71
+fov_y_deg = 50.704566
 near = 0.01
 far = 1000.0
 [timeline]

@@ -50,11 +50,13 @@ def test_view_looks_along_forward_from_position():
     assert (v @ [1, 0, 5, 1])[0] == pytest.approx(-1.0)
 
 
-def test_projection_fov_is_70_radians_read_as_an_angle():
-    assert math.degrees(70.0 - 22.0 * math.pi) == pytest.approx(50.71, abs=0.01)
-    p = as_math(projection_matrix(Camera(), 1024, 768))
-    assert p[1, 1] == pytest.approx(1.0 / math.tan(math.radians(50.71) / 2), rel=1e-5)
-    assert p[0, 0] == pytest.approx(p[1, 1] * 768 / 1024, rel=1e-5)
+def test_projection_is_the_frameworks_perspective_of_70_radians():
+    from pyglm import glm
+
+    ours = as_math(projection_matrix(Camera(), 1024, 768))
+    framework = as_math(glm.perspective(70.0, 1024 / 768, 0.01, 1000.0))  # 70 read as radians
+    np.testing.assert_allclose(ours, framework, rtol=1e-6, atol=1e-9)
+    assert ours[1, 1] == pytest.approx(1.0 / math.tan(35.0), rel=1e-6)
 
 
 def test_linear_depth_in_float32_is_the_exact_inverse_to_a_few_ulps():
