@@ -512,6 +512,12 @@ def compare(golden, actual, outdir, profile_name, fail, fail_percent, hard_fail,
     # FLIP costs 1-2 s a differing pair: only for a FLIP limit or the report's FLIP pictures.
     results = compare_paths(golden, actual, thresholds,
                             flip=thresholds.flip_max is not None or outdir is not None)
+    if golden.is_dir() and profile_name == "strict":
+        from monkey_render.golden_meta import actual_renderer, driver_note, golden_renderer
+
+        note = driver_note(golden_renderer(golden), actual_renderer(actual))
+        if note:
+            click.echo(f"{PROG}: note: {note}", err=True)
     for result in results:
         click.echo(result.summary())
     failed = sum(r.failed for r in results)

@@ -87,8 +87,11 @@ class GoldenFrame:
         self._profile = config.getini("golden_profile")
         self._updated = config.stash[_UPDATED]
 
-    def __call__(self, image, name: str, profile: str | None = None, **thresholds):
-        """Compare ``image`` (array or path) with golden ``name``; returns the PairResult."""
+    def __call__(self, image, name: str, profile: str | None = None,
+                 renderer: str | None = None, **thresholds):
+        """Compare ``image`` (array or path) with golden ``name``; returns the PairResult.
+        ``renderer``: the GL renderer that made ``image``; a failure then says when the
+        goldens' golden.json names another one."""
         from monkey_render.compare import profile as get_profile
         from monkey_render.compare.pairs import compare_pair
         from monkey_render.compare.report import write_reports
@@ -115,8 +118,12 @@ class GoldenFrame:
                 kept.write_bytes(actual.read_bytes())
                 result.actual = str(kept)
                 write_reports([result], self._results, title=f"golden frame {name}")
+                from monkey_render.golden_meta import driver_note, golden_renderer
+
+                note = driver_note(golden_renderer(golden.parent), renderer)
                 pytest.fail(f"{name} differs from its golden: {result.summary()}\n"
-                            f"  images and report: {self._results / 'report.html'}", pytrace=False)
+                            f"  images and report: {self._results / 'report.html'}"
+                            + (f"\n  note: {note}" if note else ""), pytrace=False)
         return result
 
     def _write_golden(self, actual: Path, golden: Path):

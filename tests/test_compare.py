@@ -303,3 +303,24 @@ def test_compare_prints_no_runtime_warnings(tmp_path):
     proc = run_cli("compare", str(g), str(a))
     assert proc.returncode == 1
     assert "Warning" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_compare_says_when_the_frames_come_from_another_driver(tmp_path):
+    import json
+    import shutil
+
+    actual = tmp_path / "actual"
+    assert run_cli("--scene", "solar_system", "--frames", "2", "-q", str(actual)).returncode == 0
+    golden = tmp_path / "golden"
+    golden.mkdir()
+    for name in ("frame_0000.png", "frame_0001.png"):
+        shutil.copy(actual / name, golden / name)
+    meta = json.loads((GOLDEN / "solar_system" / "golden.json").read_text())
+    assert "llvmpipe" in meta["renderer"] and meta["vendor"] and meta["version"]
+    (golden / "golden.json").write_text(json.dumps({**meta, "renderer": "NVIDIA H100/PCIe/SSE2"}))
+    proc = run_cli("compare", str(golden), str(actual))
+    assert proc.returncode == 0
+    assert "note: the goldens were made by NVIDIA H100/PCIe/SSE2, the actual frames by llvmpipe" in proc.stderr
+    assert "--profile cross-driver" in proc.stderr
+    (golden / "golden.json").write_text(json.dumps(meta))
+    assert "note:" not in run_cli("compare", str(golden), str(actual)).stderr

@@ -20,7 +20,7 @@ def test_four_sample_reference_frames_match_goldens(gl, reference_scene, golden_
     scene = apply_overrides(reference_scene, samples=4)
     with Renderer(gl, scene, RGB8) as r:
         actual = r.render(k).color
-    golden_frame(actual, f"solar_system_msaa4/frame_{k:04d}.png")
+    golden_frame(actual, f"solar_system_msaa4/frame_{k:04d}.png", renderer=gl.describe()["renderer"])
 
 
 def test_silhouette_edges_hold_intermediate_values_only_with_samples(gl, reference_scene):

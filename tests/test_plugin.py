@@ -73,3 +73,15 @@ def test_update_golden_refuses_to_run_in_ci(project, monkeypatch):
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     result.stderr.fnmatch_lines(["*--update-golden refuses to run when CI is set*"])
     assert not (project.path / "golden").exists()
+
+
+def test_a_failure_says_when_the_goldens_come_from_another_driver(project):
+    project.makepyfile(test_x=TEST_FILE.format(value=0.5))
+    project.runpytest("--update-golden").assert_outcomes(passed=1)
+    (project.path / "golden" / "scene" / "golden.json").write_text('{"renderer": "llvmpipe (LLVM 15)"}')
+    project.makepyfile(test_x=TEST_FILE.format(value=0.9).replace(
+        '"scene/frame_0000.png")', '"scene/frame_0000.png", renderer="NVIDIA H100")'))
+    result = project.runpytest()
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*note: the goldens were made by llvmpipe (LLVM 15), the actual "
+                                 "frames by NVIDIA H100*--profile cross-driver*"])

@@ -37,7 +37,7 @@ def test_reference_frames_match_goldens(gl, reference_scene, golden_frame, k):
     with Renderer(gl, reference_scene, RGB8) as r:  # the 8-bit path that PNG frames take
         actual = r.render(k).color
     assert actual.shape == (768, 1024, 3) and actual.dtype == np.uint8
-    golden_frame(actual, f"solar_system/frame_{k:04d}.png")
+    golden_frame(actual, f"solar_system/frame_{k:04d}.png", renderer=gl.describe()["renderer"])
 
 
 @pytest.mark.parametrize("scene_name", ["solar_system", "coursework"])

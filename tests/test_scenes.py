@@ -139,7 +139,7 @@ COURSEWORK_GOLDEN_FRAMES = (0, 40, 80, 119)
 def test_coursework_frames_match_goldens(gl, golden_frame, k):
     with Renderer(gl, load_scene("coursework"), RGB8) as r:  # the 8-bit path of PNG frames
         actual = r.render(k).color
-    golden_frame(actual, f"coursework/frame_{k:04d}.png")
+    golden_frame(actual, f"coursework/frame_{k:04d}.png", renderer=gl.describe()["renderer"])
 
 
 def test_coursework_shows_every_effect_in_every_frame(gl):

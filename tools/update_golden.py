@@ -2,6 +2,9 @@
 
     python tools/update_golden.py solar_system $(seq 0 119)
     python tools/update_golden.py coursework 0 40 80 119
+    python tools/update_golden.py --meta-only solar_system_msaa4   # golden.json alone
+
+Each set gets a golden.json naming the GL vendor, renderer and version that made it.
 
 For goldens used by the tests alone, ``pytest --update-golden`` does the same job.
 
@@ -13,6 +16,7 @@ import sys
 from pathlib import Path
 
 from monkey_render.gl_context import create_context
+from monkey_render.golden_meta import write_meta
 from monkey_render.job import RenderJob
 from monkey_render.renderer import Renderer
 from monkey_render.scene_loader import load_scene
@@ -33,7 +37,12 @@ def main(scene_name: str, indices: list[int]) -> None:
             renderer.read_into(buffers)
             writer.write(buffers, job.frame_path(k))
             print(job.frame_path(k))
+        print(write_meta(outdir, gl.describe()))
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], [int(a) for a in sys.argv[2:]])
+    if sys.argv[1] == "--meta-only":
+        with create_context("egl") as gl:
+            print(write_meta(GOLDEN / sys.argv[2], gl.describe()))
+    else:
+        main(sys.argv[1], [int(a) for a in sys.argv[2:]])
