@@ -29,7 +29,7 @@ class Output(_Schema):
     size: tuple[PixelSize, PixelSize] = (1024, 768)
     """(width, height) in pixels."""
     background: tuple[Finite, Finite, Finite] = (0.0, 0.0, 0.0)
-    """Linear RGB clear colour."""
+    """RGB clear colour, in the frames' display-referred values; alpha 0."""
     samples: Annotated[int, msgspec.Meta(ge=1, le=64)] = 1
     """Samples per pixel: 1 draws without multisampling; N > 1 draws N-sample MSAA colour
     and depth, resolved before read-back (at most the context's GL_MAX_SAMPLES)."""
