@@ -61,21 +61,43 @@ def direction_to_pixel(d: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, n
 def procedural_sky(seed: int, n: int) -> np.ndarray:
     """Space: stars of varied brightness over a faint nebula; deterministic in (seed, n).
 
-    Everything is a function of direction, so the faces meet without seams."""
+    Everything is a function of direction, so the faces meet without seams. Worked out face by
+    face in bands of rows, so that memory stays near the (6, n, n, 4) float32 result itself
+    (1.6 GB at the largest size, 4096) rather than many float64 arrays of every pixel."""
     rng = np.random.default_rng(seed)
-    d = face_directions(n).reshape(-1, 3)
-    # Nebula: a few random plane waves over the sphere, shaped into soft clouds.
-    field = np.zeros(len(d))
-    for octave in range(6):
+    waves = []
+    for octave in range(6):  # the random draws in the order they have always been made
         k = rng.normal(size=3)
         k *= (1.5 * 2 ** (octave * 0.7)) / np.linalg.norm(k)
-        field += np.sin(d @ k + rng.uniform(0, 2 * np.pi)) / (1 + octave)
-    field = (field - field.min()) / (np.ptp(field) + 1e-12)
-    cloud = np.clip((field - 0.4) / 0.6, 0, 1) ** 1.5
-    tint = np.clip((d @ rng.normal(size=3)) * 0.5 + 0.5, 0, 1)[:, None]
-    colour = (1 - tint) * np.array([0.55, 0.18, 0.65]) + tint * np.array([0.10, 0.30, 0.75])
-    sky = 0.01 + 0.8 * cloud[:, None] * colour
-    sky = sky.reshape(6, n, n, 3)
+        waves.append((k, rng.uniform(0, 2 * np.pi), 1 + octave))
+    tint_axis = rng.normal(size=3)
+
+    def bands():
+        rows = max(1, (1 << 20) // n)  # about a million directions at a time
+        for face in range(6):
+            for top in range(0, n, rows):
+                yield face, top, min(top + rows, n)
+
+    def field_of(d: np.ndarray) -> np.ndarray:
+        field = np.zeros(len(d))
+        for k, phase, weight in waves:
+            field += np.sin(d @ k + phase) / weight
+        return field
+
+    lo, hi = np.inf, -np.inf
+    for face, top, bottom in bands():
+        f = field_of(_face_rows(face, top, bottom, n))
+        lo, hi = min(lo, f.min()), max(hi, f.max())
+    # float64 as always up to 1024 (the same bytes as before); float32 above, to fit in memory.
+    rgb = np.empty((6, n, n, 3), "f8" if n <= 1024 else "f4")
+    purple, blue = np.array([0.55, 0.18, 0.65]), np.array([0.10, 0.30, 0.75])
+    for face, top, bottom in bands():
+        d = _face_rows(face, top, bottom, n)
+        field = (field_of(d) - lo) / ((hi - lo) + 1e-12)
+        cloud = np.clip((field - 0.4) / 0.6, 0, 1) ** 1.5
+        tint = np.clip((d @ tint_axis) * 0.5 + 0.5, 0, 1)[:, None]
+        colour = (1 - tint) * purple + tint * blue
+        rgb[face, top:bottom] = (0.01 + 0.8 * cloud[:, None] * colour).reshape(bottom - top, n, 3)
     # Stars: random directions, brightness from a power law (many faint, few bright).
     count = int(6 * n * n * 0.0025)
     stars = rng.normal(size=(count, 3))
@@ -84,15 +106,28 @@ def procedural_sky(seed: int, n: int) -> np.ndarray:
     warmth = rng.uniform(-1, 1, count)[:, None] * 0.15
     star_rgb = brightness[:, None] * (1.0 + warmth * np.array([1.0, 0.0, -1.0]))
     face, row, col = direction_to_pixel(stars, n)
-    np.add.at(sky, (face, row, col), star_rgb)
+    np.add.at(rgb, (face, row, col), star_rgb)
     bright = brightness > 0.6
     for dr, dc in ((0, 1), (1, 0), (0, -1), (-1, 0)):
         r = np.clip(row[bright] + dr, 0, n - 1)
         c = np.clip(col[bright] + dc, 0, n - 1)
-        np.add.at(sky, (face[bright], r, c), 0.35 * star_rgb[bright])
-    sky = np.clip(sky, 0.0, 1.0)
-    alpha = np.ones(sky.shape[:3] + (1,))
-    return np.concatenate([sky, alpha], axis=-1).astype("f4")
+        np.add.at(rgb, (face[bright], r, c), 0.35 * star_rgb[bright])
+    sky = np.empty((6, n, n, 4), "f4")
+    sky[..., :3] = np.clip(rgb, 0.0, 1.0)
+    sky[..., 3] = 1.0
+    return sky
+
+
+def _face_rows(face: int, top: int, bottom: int, n: int) -> np.ndarray:
+    """(rows * n, 3) float64 unit directions of rows ``top:bottom`` of cube face ``face``, as
+    :func:`face_directions` gives them."""
+    t = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    tc, sc = np.meshgrid(t[top:bottom], t, indexing="ij")
+    one = np.ones_like(sc)
+    d = [np.stack([one, -tc, -sc], -1), np.stack([-one, -tc, sc], -1),
+         np.stack([sc, one, tc], -1), np.stack([sc, -one, -tc], -1),
+         np.stack([sc, -tc, one], -1), np.stack([-sc, -tc, -one], -1)][face]
+    return (d / np.linalg.norm(d, axis=-1, keepdims=True)).reshape(-1, 3)
 
 
 def cache_dir() -> Path:
@@ -111,6 +146,7 @@ def cached_procedural_sky(seed: int, n: int) -> np.ndarray:
     try:
         data = np.load(path, allow_pickle=False)
         if data.shape == (6, n, n, 4) and data.dtype == np.float32:
+            os.utime(path)  # recently used: evicted last
             return data
     except (OSError, ValueError):
         pass
@@ -121,9 +157,42 @@ def cached_procedural_sky(seed: int, n: int) -> np.ndarray:
         with os.fdopen(fd, "wb") as fh:
             np.save(fh, data, allow_pickle=False)
         os.replace(tmp, path)
+        evict_cache(path.parent, keep=path)
     except OSError:
         pass
     return data
+
+
+CACHE_BUDGET_BYTES = 1 << 30
+"""The sky cache holds at most this much; the least recently used skies go first."""
+
+
+def evict_cache(folder: Path, keep: Path | None = None, budget: int | None = None) -> int:
+    """Delete the least recently used cached skies until the folder's skies fit in ``budget``
+    bytes (default :data:`CACHE_BUDGET_BYTES`; never ``keep``, the one just made). Returns
+    how many were removed."""
+    budget = CACHE_BUDGET_BYTES if budget is None else budget
+    entries = []
+    for path in folder.glob("sky-v*-seed*-*.npy"):
+        try:
+            st = path.stat()
+        except OSError:
+            continue
+        entries.append((st.st_mtime, st.st_size, path))
+    total = sum(size for _, size, _ in entries)
+    removed = 0
+    for _, size, path in sorted(entries):  # oldest use first
+        if total <= budget:
+            break
+        if keep is not None and path == keep:
+            continue
+        try:
+            path.unlink()
+        except OSError:
+            continue
+        total -= size
+        removed += 1
+    return removed
 
 
 def load_faces(paths: tuple[str, ...]) -> np.ndarray:

@@ -142,3 +142,24 @@ def test_seamless_cube_maps_are_switched_off_again_when_the_renderer_goes(gl):
         r.render(0)
         assert gl.get_integer(GL_TEXTURE_CUBE_MAP_SEAMLESS) == 1
     assert gl.get_integer(GL_TEXTURE_CUBE_MAP_SEAMLESS) == 0
+
+
+def test_the_sky_cache_keeps_to_its_budget_dropping_the_least_recently_used(tmp_path, monkeypatch):
+    import os
+    import time
+
+    from monkey_render import cube_faces
+
+    monkeypatch.setenv("MONKEY_RENDER_CACHE", str(tmp_path))
+    first = cube_faces.cached_procedural_sky(1, 16)
+    size = next(tmp_path.glob("sky-*.npy")).stat().st_size
+    monkeypatch.setattr(cube_faces, "CACHE_BUDGET_BYTES", 2 * size)  # room for two skies
+    old = time.time() - 100
+    for seed in (2, 3):
+        cube_faces.cached_procedural_sky(seed, 16)
+        os.utime(tmp_path / f"sky-v{cube_faces.SKY_VERSION}-seed{seed}-16.npy", (old, old))
+        old += 10
+    np.testing.assert_array_equal(cube_faces.cached_procedural_sky(1, 16), first)  # used now
+    cube_faces.cached_procedural_sky(4, 16)
+    kept = sorted(p.name.split("-")[2] for p in tmp_path.glob("sky-*.npy"))
+    assert kept == ["seed1", "seed4"]  # seeds 2 and 3 were used longest ago
