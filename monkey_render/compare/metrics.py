@@ -1,7 +1,7 @@
 """Comparing two images: metrics, NaN/Inf checks and the verdict.
 
 Images are (h, w, c) float32 arrays with channel names; PNG values are the file's sRGB-encoded
-values in [0, 1], EXR values linear floats.
+values in [0, 1], EXR values floats as stored.
 """
 from __future__ import annotations
 
