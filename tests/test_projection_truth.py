@@ -13,15 +13,9 @@ from monkey_render.job import apply_overrides
 from monkey_render.mesh import load_mesh
 from monkey_render.renderer import Renderer
 
+from test_transforms import rot  # the plain numpy rotation the matrix tests use
+
 W, H = 512, 384
-
-
-def rot(axis: str, a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    m = np.eye(4)
-    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
-    m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
-    return m
 
 
 def clip_of(vertex: np.ndarray, c: float) -> tuple[np.ndarray, float]:
