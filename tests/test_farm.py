@@ -419,3 +419,37 @@ def test_a_different_job_started_while_one_runs_is_refused_and_stale_locks_are_r
                     "--frames", "3", "--overwrite", "-q", str(out))
     assert again.returncode == 0, again.stderr  # a dead process's lock does not count
     assert not stale.exists()
+
+
+def test_a_batch_runs_its_jobs_on_a_dask_cluster(tmp_path, cluster):
+    batch = tmp_path / "b.toml"
+    batch.write_text("""
+[defaults]
+scene = "solar_system"
+frames = 4
+size = "64x48"
+[[sweeps]]
+output = "out/p{objects.0.solar_system.planets}"
+"objects.0.solar_system.planets" = [1, 2, 3]
+[[jobs]]
+output = "out/v.webm"
+""")
+    proc = run_cli("batch", str(batch), "--dask", cluster.address)
+    assert proc.returncode == 0, proc.stderr
+    rows = proc.stdout.strip().splitlines()[1:]
+    assert len(rows) == 4 and all(r.endswith(" ok") for r in rows)
+    for planets in (1, 2, 3):
+        assert run_cli("verify", str(tmp_path / "out" / f"p{planets}")).returncode == 0
+    assert (tmp_path / "out" / "v.webm").stat().st_size > 0
+
+
+def test_objects_can_be_addressed_by_name(tmp_path):
+    scene = tmp_path / "named.toml"
+    scene.write_text('[output]\nsize = [96, 72]\n[[objects]]\nname = "sun"\n')
+    base = ("--scene", str(scene), "--range", "0", "--progress", "json")
+    by_name = run_cli(*base, "--set", "objects.sun.solar_system.planets=0", str(tmp_path / "a"))
+    by_index = run_cli(*base, "--set", "objects.0.solar_system.planets=0", str(tmp_path / "b"))
+    assert by_name.returncode == 0 and by_index.returncode == 0, by_name.stderr
+    assert frames_of(tmp_path / "a") == frames_of(tmp_path / "b")
+    plain = run_cli("--scene", str(scene), "--range", "0", "-q", str(tmp_path / "c"))
+    assert plain.returncode == 0 and frames_of(tmp_path / "c") != frames_of(tmp_path / "a")
