@@ -172,10 +172,12 @@ context on this machine (retry on another); 130 interrupted (Ctrl-C or SIGTERM).
 
 
 @click.group(cls=_DefaultGroup, context_settings={"help_option_names": ["-h", "--help"]},
-             epilog="Without a command, the arguments go to 'render': monkey-render --frames 120 out/")
+             epilog="Without a command, the arguments go to 'render': monkey-render --frames 120 out/\n\n"
+                    + EXIT_CODES)
 @click.version_option(__version__, prog_name=PROG)
 def cli():
-    """Headless renderer of the Monkey Solar System: PNG/EXR frames with no display or GPU."""
+    """Headless renderer of the Monkey Solar System: PNG/EXR frames and videos, farm runs
+    and batches, with no display or GPU."""
 
 
 def _output(ctx, param, value: str) -> Path:
