@@ -30,11 +30,11 @@ def load_scene(spec: str = "coursework", set: Mapping[str, object] | None = None
                mesh: str | None = None) -> Scene:
     """A packaged scene NAME or a scene file PATH, with ``set`` overrides (dotted keys, as
     ``--set``), and the output size, samples per pixel or mesh replaced."""
-    from monkey_render.batch import _toml
     from monkey_render.job import apply_overrides
+    from monkey_render.overrides import toml_value
     from monkey_render.scene_loader import load_scene as load
 
-    overrides = [f"{key}={_toml(value)}" for key, value in (set or {}).items()]
+    overrides = [f"{key}={toml_value(value)}" for key, value in (set or {}).items()]
     return apply_overrides(load(spec, overrides), size=size, mesh=mesh, samples=samples)
 
 

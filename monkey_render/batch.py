@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from monkey_render.errors import BadInputError, ConfigError, SceneError
+from monkey_render.overrides import toml_value
 
 JOB_KEYS = ("name", "scene", "output", "frames", "start", "range", "size", "format", "alpha",
             "samples", "mesh", "fps", "codec", "crf", "preset", "pix_fmt", "png_compression",
@@ -197,8 +198,6 @@ def build_job(settings: dict, base: Path, index: int, scene=None):
     from monkey_render import job as jobs
     from monkey_render.frame_spec import frames_from, parse_frame_spec
     from monkey_render.scene_loader import load_scene
-    from monkey_render.video import VIDEO_FORMATS, video_options
-
     if "output" not in settings:
         raise ConfigError("no output: give output = \"out/{name}.mp4\" (or a folder for frames)")
     output = Path(_fill(str(settings["output"]), settings, index))
@@ -207,7 +206,7 @@ def build_job(settings: dict, base: Path, index: int, scene=None):
     scene_spec = str(settings.get("scene", "coursework"))
     if ("/" in scene_spec or scene_spec.endswith(".toml")) and not Path(scene_spec).is_absolute():
         scene_spec = str(base / scene_spec)
-    overrides = [f"{k}={_toml(v)}" for k, v in settings.get("set", {}).items()]
+    overrides = [f"{k}={toml_value(v)}" for k, v in settings.get("set", {}).items()]
     if scene is None:
         scene = load_scene(scene_spec, overrides)
     scene = jobs.apply_overrides(scene, size=_size(settings.get("size")),
@@ -218,38 +217,13 @@ def build_job(settings: dict, base: Path, index: int, scene=None):
         frames = parse_frame_spec(str(settings["range"]))
     else:
         frames = frames_from(int(settings.get("start", 0)), int(settings.get("frames", 120)))
-    suffix = output.suffix.lower().lstrip(".")
-    fmt = str(settings.get("format") or (suffix if suffix in VIDEO_FORMATS else "png")).lower()
-    alpha = bool(settings.get("alpha", False))
-    more = {}
-    if fmt in VIDEO_FORMATS:
-        if suffix != fmt:
-            raise ConfigError(f"output {output}: a {fmt} job writes a .{fmt} file")
-        more = dict(video=video_options(fmt, settings.get("fps") or scene.timeline.fps,
-                                        settings.get("codec"), settings.get("crf"),
-                                        settings.get("preset"), settings.get("pix_fmt"), alpha),
-                    video_file=output)
-        output = output.parent
-    job = jobs.RenderJob(scene=scene, outdir=output, frames=frames, format=fmt, alpha=alpha,
-                         png_compression=settings.get("png_compression", "fast"),
-                         exr_compression=str(settings.get("exr_compression", "zip")),
-                         encoders=settings.get("encoders"),
-                         overwrite=bool(settings.get("overwrite", False)), **more)
-    jobs.validate_meshes(scene)
-    return job
-
-
-def _toml(value) -> str:
-    """A value as TOML text, for the ``--set`` parser."""
-    import json
-
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return json.dumps(value)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    return repr(value)
+    return jobs.make_job(
+        scene, output, frames, format=settings.get("format"), alpha=bool(settings.get("alpha", False)),
+        fps=settings.get("fps"), codec=settings.get("codec"), crf=settings.get("crf"),
+        preset=settings.get("preset"), pix_fmt=settings.get("pix_fmt"),
+        png_compression=settings.get("png_compression", "fast"),
+        exr_compression=str(settings.get("exr_compression", "zip")).lower(),
+        encoders=settings.get("encoders"), overwrite=bool(settings.get("overwrite", False)))
 
 
 def run_batch(batch: Batch, context, jobs: int = 1, dask_address: str | None = None,

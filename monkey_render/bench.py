@@ -111,69 +111,54 @@ def run_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int = 10) 
     outdir is ignored: frames go to a temporary folder, removed afterwards). For a video
     job, end-to-end is the frames encoded into one video file, with one encoder thread."""
     validate_meshes(job.scene)
-    if job.video is not None:
-        return _run_video_bench(gl, job, scene_name, warmup)
-    writer = job.writer()
-    result = _result(gl, job, scene_name, str(writer.compression), job.encoder_threads, warmup)
-    indices = job.indices
-    with Renderer(gl, job.scene, writer.pixels) as renderer, \
-            tempfile.TemporaryDirectory(prefix="monkey-render-bench-") as tmp:
-        buffers = writer.pixels.allocate(renderer.size)
-        _render_only(renderer, buffers, range(warmup))
-        before = _render_only(renderer, buffers, indices)
-
-        outdir = Path(tmp) / "frames"
-        outdir.mkdir()
-        t0 = time.perf_counter()
-        written = render_frames(renderer, writer, indices,
-                                lambda k: outdir / f"frame_{k:06d}.{writer.suffix}",
-                                result.encoders)
-        result.end_to_end_fps = written / (time.perf_counter() - t0)
-        result.bytes_per_frame = sum(p.stat().st_size for p in outdir.iterdir()) / written
-
-        after = _render_only(renderer, buffers, indices)
-        result.render_only_fps = (before + after) / 2
-
-        serial = Path(tmp) / "serial"
-        serial.mkdir()
-        _stages(gl, renderer, buffers, writer, indices, serial, result)
-    return result
-
-
-def _result(gl, job: RenderJob, scene_name: str, compression: str, encoders: int,
-            warmup: int) -> BenchResult:
-    return BenchResult(scene=scene_name, size=tuple(job.scene.output.size), format=job.format,
-                       samples=job.scene.output.samples, compression=compression,
-                       encoders=encoders, frames=len(job.indices), warmup=warmup,
-                       environment=environment(gl))
-
-
-def _run_video_bench(gl: GLContext, job: RenderJob, scene_name: str, warmup: int) -> BenchResult:
     v = job.video
-    codec = (f"{v.codec} {v.pix_fmt}" + (f" crf {v.crf}" if v.crf is not None else "")
-             + (f" {v.preset}" if v.preset else ""))
-    result = _result(gl, job, scene_name, codec, 1, warmup)
+    if v is not None:
+        writer, pixels, encoders = None, v.pixels, 1
+        compression = (f"{v.codec} {v.pix_fmt}" + (f" crf {v.crf}" if v.crf is not None else "")
+                       + (f" {v.preset}" if v.preset else ""))
+    else:
+        writer = job.writer()
+        pixels, encoders, compression = writer.pixels, job.encoder_threads, str(writer.compression)
+    result = BenchResult(scene=scene_name, size=tuple(job.scene.output.size), format=job.format,
+                         samples=job.scene.output.samples, compression=compression,
+                         encoders=encoders, frames=len(job.indices), warmup=warmup,
+                         environment=environment(gl))
     indices = job.indices
-    with Renderer(gl, job.scene, v.pixels) as renderer, \
+    with Renderer(gl, job.scene, pixels) as renderer, \
             tempfile.TemporaryDirectory(prefix="monkey-render-bench-") as tmp:
-        buffers = v.pixels.allocate(renderer.size)
+        tmp = Path(tmp)
+        buffers = pixels.allocate(renderer.size)
         _render_only(renderer, buffers, range(warmup))
         before = _render_only(renderer, buffers, indices)
-        from monkey_render.video import VideoWriter
-
-        path = Path(tmp) / f"e2e.{job.format}"
         t0 = time.perf_counter()
-        video = VideoWriter(path, v, tuple(job.scene.output.size))
-        written = render_frames(renderer, video, indices, lambda k: path, 1)
-        size, _ = video.close()
+        written, size = _end_to_end(renderer, job, writer, tmp, encoders)
         result.end_to_end_fps = written / (time.perf_counter() - t0)
         result.bytes_per_frame = size / written
         after = _render_only(renderer, buffers, indices)
         result.render_only_fps = (before + after) / 2
-        stages = _VideoStages(Path(tmp) / f"serial.{job.format}", job)
-        _stages(gl, renderer, buffers, stages, indices, Path(tmp), result)
-        stages.video.abort()
+        stages = writer if writer is not None else _VideoStages(tmp / f"serial.{job.format}", job)
+        (tmp / "serial").mkdir()
+        _stages(gl, renderer, buffers, stages, indices, tmp / "serial", result)
+        if writer is None:
+            stages.video.abort()
     return result
+
+
+def _end_to_end(renderer: Renderer, job: RenderJob, writer, tmp: Path,
+                encoders: int) -> tuple[int, int]:
+    """The pipelined frame loop into ``tmp``: (frames written, bytes written)."""
+    if writer is None:
+        from monkey_render.video import VideoWriter
+
+        path = tmp / f"e2e.{job.format}"
+        video = VideoWriter(path, job.video, tuple(job.scene.output.size))
+        written = render_frames(renderer, video, job.indices, lambda k: path, 1)
+        return written, video.close()[0]
+    outdir = tmp / "frames"
+    outdir.mkdir()
+    written = render_frames(renderer, writer, job.indices,
+                            lambda k: outdir / f"frame_{k:06d}.{writer.suffix}", encoders)
+    return written, sum(p.stat().st_size for p in outdir.iterdir())
 
 
 def _stages(gl, renderer, buffers, writer, indices, folder: Path, result: BenchResult) -> None:

@@ -98,30 +98,20 @@ def _frame_options(fn):
 
 def _build_job(scene, outdir, frames, size, fmt, alpha, mesh, samples, encoders,
                png_compression, exr_compression, sets=(), video=None, **more):
-    """The RenderJob of the options; ``frames`` is a FrameSet; ``video`` the --fps, --codec,
-    --crf, --preset and --pix-fmt values for video formats."""
+    """The RenderJob of the options (``jobs.make_job``); ``frames`` is a FrameSet; ``video``
+    the --fps, --codec, --crf, --preset and --pix-fmt values, for video formats only."""
     from monkey_render import job as jobs
     from monkey_render.scene_loader import load_scene
-    from monkey_render.video import video_options
 
-    fmt = (fmt or _format_from_suffix(outdir)).lower()
-    loaded = jobs.apply_overrides(load_scene(scene, sets), size=size, mesh=mesh, samples=samples)
-    if fmt in VIDEO_FORMATS:
-        if outdir.suffix.lower() != f".{fmt}":
-            raise click.UsageError(f"--format {fmt} writes one video file: give OUTPUT as a file "
-                                   f"such as {outdir / ('solar.' + fmt) if outdir.suffix == '' else outdir.with_suffix('.' + fmt)}")
-        fps, codec, crf, preset, pix_fmt = video or (None,) * 5
-        options = video_options(fmt, fps or loaded.timeline.fps, codec, crf, preset, pix_fmt, alpha)
-        more.update(video=options, video_file=outdir)
-        outdir = outdir.parent
-    elif video and any(v is not None for v in video):
+    fps, codec, crf, preset, pix_fmt = video or (None,) * 5
+    if (fmt or _format_from_suffix(outdir)).lower() not in VIDEO_FORMATS and any(
+            v is not None for v in (fps, codec, crf, preset, pix_fmt)):
         raise click.UsageError("--fps, --codec, --crf, --preset and --pix-fmt are for video "
                                "formats (mp4, webm, mov, gif)")
-    job = jobs.RenderJob(scene=loaded, outdir=outdir, frames=frames, format=fmt,
-                         alpha=alpha, png_compression=png_compression,
+    loaded = jobs.apply_overrides(load_scene(scene, sets), size=size, mesh=mesh, samples=samples)
+    return jobs.make_job(loaded, outdir, frames, format=fmt, alpha=alpha, fps=fps, codec=codec,
+                         crf=crf, preset=preset, pix_fmt=pix_fmt, png_compression=png_compression,
                          exr_compression=exr_compression.lower(), encoders=encoders, **more)
-    jobs.validate_meshes(loaded)
-    return job
 
 
 def _format_from_suffix(output: Path) -> str:

@@ -87,11 +87,11 @@ class _ChunkedExecutor:
     workers = 1
     chunk: int | None = None
 
-    def _tasks(self, job, job_hash: str, frames: FrameSet) -> list[ChunkTask]:
+    def _tasks(self, job, frames: FrameSet) -> list[ChunkTask]:
         size = chunk_size(len(frames), self.workers, self.chunk)
         encoders = job.encoders if job.encoders is not None else max(
             1, min(4, usable_cpus() // max(1, self.workers)))
-        return [ChunkTask(job, job_hash, tuple(part), self.context, encoders)
+        return [ChunkTask(job, tuple(part), self.context, encoders)
                 for part in frames.chunks(size)]
 
     @staticmethod
@@ -127,7 +127,7 @@ class ProcessExecutor(_ChunkedExecutor):
 
     def render(self, job, job_hash: str, frames: FrameSet, on_frame: OnFrame) -> dict:
         futures = [self._pool.submit(render_chunk, task)
-                   for task in self._tasks(job, job_hash, frames)]
+                   for task in self._tasks(job, frames)]
         workers: dict = {}
         pending = set(futures)
         try:
@@ -207,7 +207,7 @@ class DaskExecutor(_ChunkedExecutor):
         return renderers.pop()
 
     def render(self, job, job_hash: str, frames: FrameSet, on_frame: OnFrame) -> dict:
-        tasks = self._tasks(job, job_hash, frames)
+        tasks = self._tasks(job, frames)
         # The key names the job's identity and the chunk: an edited scene is another key, so
         # a result held by the scheduler from an older job is never taken for this one.
         futures = [self._client.submit(render_chunk, task, pure=False,

@@ -154,6 +154,34 @@ def apply_overrides(scene: Scene, size: tuple[int, int] | None = None,
     return scene
 
 
+def make_job(scene: Scene, output: Path, frames: FrameSet, format: str | None = None,
+             alpha: bool = False, fps: float | None = None, codec: str | None = None,
+             crf: int | None = None, preset: str | None = None, pix_fmt: str | None = None,
+             **options) -> RenderJob:
+    """The RenderJob that writes ``frames`` of ``scene`` to ``output``: a folder of frames, or
+    one video file when ``format`` (default: from ``output``'s suffix, else png) is mp4, webm,
+    mov or gif, encoded with ``fps`` (default: the scene's), ``codec``, ``crf``, ``preset`` and
+    ``pix_fmt``. ``options`` are RenderJob's other fields (compressions, encoders, shard,
+    overwrite). The CLI, batch files and the Python API all build their jobs here."""
+    from monkey_render.video import video_options
+
+    output = Path(output)
+    suffix = output.suffix.lower().lstrip(".")
+    fmt = (format or (suffix if suffix in VIDEO_FORMATS else "png")).lower()
+    if fmt in VIDEO_FORMATS:
+        if suffix != fmt:
+            example = (output / f"solar.{fmt}") if not suffix else output.with_suffix(f".{fmt}")
+            raise ConfigError(f"--format {fmt} writes one video file: give OUTPUT as a file "
+                              f"such as {example}")
+        options.update(video=video_options(fmt, fps or scene.timeline.fps, codec, crf, preset,
+                                           pix_fmt, alpha),
+                       video_file=output)
+        output = output.parent
+    job = RenderJob(scene=scene, outdir=output, frames=frames, format=fmt, alpha=alpha, **options)
+    validate_meshes(scene)
+    return job
+
+
 def validate_meshes(scene: Scene) -> None:
     """Load every mesh once so a bad mesh file is reported before any GL work or output."""
     for obj in scene.objects:
@@ -240,15 +268,18 @@ def video_manifest(path: Path) -> Path:
     return path.with_name(path.name + ".manifest.jsonl")
 
 
-def _finished_video(job: RenderJob, digest: str) -> bool:
-    """Whether ``job.video_file`` is this job's finished video, as its manifest says."""
-    path = job.video_file
+def _video_entries(path: Path) -> list[dict]:
+    """The lines of the manifest beside video ``path`` (none when it is missing or damaged)."""
     try:
-        lines = [json.loads(line) for line in video_manifest(path).read_text().splitlines()]
-        record = next(e for e in reversed(lines) if e.get("type") == "video")
-    except (OSError, ValueError, StopIteration):
-        return False
-    if record.get("job") != digest or not path.is_file():
+        return [json.loads(line) for line in video_manifest(path).read_text().splitlines()]
+    except (OSError, ValueError):
+        return []
+
+
+def _finished_video(path: Path, entries: list[dict], digest: str) -> bool:
+    """Whether ``path`` is job ``digest``'s finished video, as its manifest ``entries`` say."""
+    record = next((e for e in reversed(entries) if e.get("type") == "video"), None)
+    if record is None or record.get("job") != digest or not path.is_file():
         return False
     return path.stat().st_size == record.get("size") and file_digest(path) == record.get("sha256")
 
@@ -275,14 +306,15 @@ def _run_video(job: RenderJob, executor, progress: Progress, renderer: str, iden
     path = job.video_file
     summary = RunSummary(digest, len(job.indices))
     manifest = video_manifest(path)
-    if _finished_video(job, digest) and not job.overwrite:
+    entries = _video_entries(path)
+    if _finished_video(path, entries, digest) and not job.overwrite:
         summary.skipped = summary.frames
         progress.start(digest, summary.frames, [(k, path) for k in job.indices],
                        output=str(path), renderer=renderer)
         progress.end("ok", 0, summary.skipped, 0.0)
         progress.close()
         return summary
-    if path.exists() and not job.overwrite and not _same_job(manifest, digest):
+    if path.exists() and not job.overwrite and not any(e.get("job") == digest for e in entries):
         raise JobMismatchError(f"{path}: exists and is not this job's video; use --overwrite "
                                "to replace it")
     progress.start(digest, summary.frames, [], output=str(path), renderer=renderer)
@@ -318,14 +350,6 @@ def _run_video(job: RenderJob, executor, progress: Progress, renderer: str, iden
         progress.end(status, summary.rendered, 0, summary.seconds)
         progress.close()
     return summary
-
-
-def _same_job(manifest: Path, digest: str) -> bool:
-    try:
-        return any(json.loads(line).get("job") == digest
-                   for line in manifest.read_text().splitlines())
-    except (OSError, ValueError):
-        return False
 
 
 def run(gl, job: RenderJob, progress: Progress | None = None) -> RunSummary:

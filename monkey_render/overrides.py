@@ -12,12 +12,25 @@ object adds one.
 from __future__ import annotations
 
 import copy
+import json
 import re
 import tomllib
 
 from monkey_render.errors import ConfigError
 
 _KEY = re.compile(r"^[A-Za-z0-9_-]+(\.[A-Za-z0-9_-]+)*$")
+
+
+def toml_value(value) -> str:
+    """A Python value (bool, number, string, list of them) as TOML text: the other way from
+    :func:`parse_value`, for overrides given as data (batch files, the Python API)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    return repr(value)
 
 
 def parse_value(text: str):

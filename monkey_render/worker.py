@@ -25,10 +25,9 @@ _created = 0
 
 @dataclass(frozen=True)
 class ChunkTask:
-    """Render ``indices`` of ``job`` (a RenderJob) whose identity hash is ``job_hash``."""
+    """Render ``indices`` of ``job`` (a RenderJob) with a context made as ``context`` says."""
 
     job: object
-    job_hash: str
     indices: tuple[int, ...]
     context: ContextSpec
     encoders: int
